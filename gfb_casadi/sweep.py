@@ -108,7 +108,8 @@ def make_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[cf.Ex
 
 def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
               labels: Sequence[str] | None = None, executor: cf.Executor | None = None,
-              progress: Callable[[str], None] | None = None) -> list[JobOutcome]:
+              progress: Callable[[str], None] | None = None,
+              on_done: Callable[[JobOutcome], None] | None = None) -> list[JobOutcome]:
     """Map ``func`` over ``job_args`` on ``executor`` and gather the outcomes.
 
     func: a picklable (module-level) function of one argument.
@@ -116,6 +117,8 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     labels: one short label per job (default ``job 0``, ``job 1``, ...).
     executor: from :func:`make_executor` (default: serial, in this process).
     progress: called with one line after each job ends (``sweep 3/10: <label> done``).
+    on_done: called in this process with each JobOutcome as it ends, in completion
+    order (for example to write it to a file at once, so an interrupted sweep keeps it).
 
     Returns the outcomes in the order of ``job_args``.
     """
@@ -135,6 +138,8 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
             outcome = JobOutcome(k, labels[k], False, error=f"worker lost: {exc}")
         outcomes[k] = outcome
         n_failed += not outcome.success
+        if on_done is not None:
+            on_done(outcome)
         if progress is not None:
             state = "done" if outcome.success else f"FAILED ({outcome.error})"
             tail = f", {n_failed} failed so far" if n_failed else ""

@@ -53,6 +53,16 @@ def test_failed_job_is_reported_and_rest_kept():
     assert len(lines) == 4 and any("FAILED" in line for line in lines)
 
 
+def test_on_done_sees_every_outcome_as_it_ends():
+    seen = []
+    with make_executor(jobs=2) as pool:
+        outcomes = run_sweep(mathieu_spectral_radius, JOBS, executor=pool,
+                             on_done=seen.append)
+    assert sorted(o.index for o in seen) == list(range(len(JOBS)))
+    by_index = {o.index: o.value for o in seen}
+    assert [by_index[k] for k in range(len(JOBS))] == [o.value for o in outcomes]
+
+
 def test_dask_local_cluster_equals_local_processes():
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,

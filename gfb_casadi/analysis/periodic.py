@@ -94,10 +94,86 @@ def _model_data(ctx, opts, group):
     return pm.model_data(ctx, opts, log=ctx.log, h5file=group.file)
 
 
-def _sweep(ctx, jobs, labels):
+def _sweep(ctx, jobs, labels, on_done=None):
     with make_executor(jobs=getattr(ctx, "jobs", 1) or 1,
                        scheduler=getattr(ctx, "scheduler", None)) as ex:
-        return run_sweep(branch_job, jobs, labels, executor=ex, progress=ctx.log)
+        return run_sweep(branch_job, jobs, labels, executor=ex, progress=ctx.log,
+                         on_done=on_done)
+
+
+# ------------------------------------------------------------------ per-job records
+# Every finished branch job is recorded at once in ``<group>/jobs/<i>`` (attributes
+# delta, excitation_frequency, success, threshold, threshold_kind, branch_index,
+# message) and the file flushed, so ``gfb run --resume`` reruns only the jobs that an
+# interrupted run did not finish.
+class _Record:
+    """threshold (rad/s), kind, branch_index (-1: none written), success, message."""
+
+    def __init__(self, threshold=np.nan, kind="failed", branch_index=-1, success=False,
+                 message=""):
+        self.threshold, self.kind, self.branch_index = threshold, kind, branch_index
+        self.success, self.message = success, message
+
+
+def _prepare_resume(ctx, group) -> dict:
+    """{grid index: (delta, Omega_ex, _Record)} of the successful jobs recorded by an
+    earlier run (with --resume), after clearing every other member of the group so the
+    tables are written afresh. Without --resume the group is new and this is {}."""
+    if not getattr(ctx, "resume", False) or "jobs" not in group:
+        return {}
+    done = {}
+    for key, g in group["jobs"].items():
+        a = g.attrs
+        if bool(a["success"]):
+            done[int(key)] = (float(a["delta"]), float(a["excitation_frequency"]),
+                              _Record(float(a["threshold"]), str(a["threshold_kind"]),
+                                      int(a["branch_index"]), True, str(a["message"])))
+        else:
+            del group["jobs"][key]
+    for key in list(group):
+        if key not in ("jobs", "branches"):
+            del group[key]
+    return done
+
+
+def _run_jobs(ctx, group, grid, jobs, labels, store) -> list:
+    """Run the grid's branch jobs not already recorded and record each as it ends.
+
+    grid [(delta, Omega_ex)], jobs (branch_job args), labels (str); store: write each
+    successful branch under ``branches/<k>``. Returns one _Record per grid entry."""
+    done = _prepare_resume(ctx, group)
+    records = [None] * len(grid)
+    for i, (d, w, rec) in done.items():
+        if i < len(grid) and np.isclose(grid[i][0], d) and np.isclose(grid[i][1], w):
+            records[i] = rec
+    todo = [i for i, r in enumerate(records) if r is None]
+    if len(todo) < len(grid):
+        ctx.log(f"{group.name.lstrip('/')}: {len(grid) - len(todo)} of {len(grid)} "
+                "branches kept from the earlier run (--resume)")
+    jg = group.require_group("jobs")
+
+    def record(outcome):
+        i = todo[outcome.index]
+        d, w = grid[i]
+        v = outcome.value
+        good = outcome.success and v["success"]
+        rec = _Record(message=outcome.error if not outcome.success else v["message"])
+        if good:
+            k = int(write_branch(group, v).name.rsplit("/", 1)[-1]) if store else -1
+            rec = _Record(v["threshold"], v["threshold_kind"], k, True, v["message"])
+        g = jg.require_group(str(i))
+        g.attrs.update({"delta": d, "excitation_frequency": w, "success": rec.success,
+                        "threshold": rec.threshold, "threshold_kind": rec.kind,
+                        "branch_index": rec.branch_index, "message": rec.message})
+        group.file.flush()
+        records[i] = rec
+
+    _sweep(ctx, [jobs[i] for i in todo], [labels[i] for i in todo], on_done=record)
+    for i, rec in enumerate(records):
+        if not rec.success:
+            d, w = grid[i]
+            write_failure(group, labels[i], rec.message, w, d)
+    return records
 
 
 def run_continuation(ctx, spec, group) -> bool:
@@ -109,18 +185,10 @@ def run_continuation(ctx, spec, group) -> bool:
     grid = [(d, w) for d in deltas(opts) for w in excitation_frequencies(opts)]
     jobs = [_job(data, opts, w, d) for d, w in grid]
     labels = [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid]
-    outcomes = _sweep(ctx, jobs, labels)
-    index, th, kind = [], [], []
-    for (d, w), o in zip(grid, outcomes):
-        ok = o.success and o.value["success"]
-        if ok:
-            g = write_branch(group, o.value)
-            index.append(int(g.name.rsplit("/", 1)[-1]))
-            th.append(o.value["threshold"])
-            kind.append(o.value["threshold_kind"])
-        else:
-            write_failure(group, f"{d:g}_{w:g}", o.error or o.value["message"], w, d)
-            index.append(-1); th.append(np.nan); kind.append("failed")
+    records = _run_jobs(ctx, group, grid, jobs, labels, store=True)
+    index = [r.branch_index for r in records]
+    th = [r.threshold for r in records]
+    kind = [r.kind for r in records]
     dims = ["branch"]
     write_dataset(group, "delta", [d for d, _ in grid], "1", "amplitude ratio", dims)
     write_dataset(group, "excitation_frequency", [w for _, w in grid], "rad/s",
@@ -144,20 +212,11 @@ def run_stability_map(ctx, spec, group) -> bool:
     grid = [(0.0, float(wex[0]))] + [(d, w) for d in dl for w in wex]
     jobs = [_job(data, opts, w, d) for d, w in grid]
     labels = ["unexcited"] + [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid[1:]]
-    outcomes = _sweep(ctx, jobs, labels)
-    th = np.full(len(grid), np.nan)
-    kinds, ok = [], []
-    for k, ((d, w), o) in enumerate(zip(grid, outcomes)):
-        good = o.success and o.value["success"]
-        ok.append(good)
-        if good:
-            th[k] = o.value["threshold"]
-            kinds.append(o.value["threshold_kind"])
-            if opts.get("store_branches", False):
-                write_branch(group, o.value)
-        else:
-            kinds.append("failed")
-            write_failure(group, labels[k], o.error or o.value["message"], w, d)
+    records = _run_jobs(ctx, group, grid, jobs, labels,
+                        store=bool(opts.get("store_branches", False)))
+    th = np.array([r.threshold for r in records], float)
+    kinds = [r.kind for r in records]
+    ok = [r.success for r in records]
     base = th[0]
     T = th[1:].reshape(len(dl), len(wex))
     K = np.array(kinds[1:]).reshape(len(dl), len(wex))
@@ -198,6 +257,10 @@ def run_stability_map(ctx, spec, group) -> bool:
                 f"rad/s, gain {ar[i]['gain']:.1f} rad/s, width {ar[i]['width']:.1f} rad/s "
                 f"(unexcited threshold {base:.1f} rad/s)")
     return all(ok)
+
+
+run_continuation.supports_resume = True
+run_stability_map.supports_resume = True
 
 
 def boundary_job(args: dict) -> dict:

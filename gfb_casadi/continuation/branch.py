@@ -160,7 +160,8 @@ class BranchWriter:
         self.file, analysis = _open_group(target)
         branches = analysis.require_group("branches")
         if index is None:
-            index = len(branches)
+            # the next free number (a resumed sweep may have removed an unfinished one)
+            index = 1 + max((int(k) for k in branches if k.isdigit()), default=-1)
             g = branches.create_group(str(index))
             self._create(g, settings, n_time, n_state, n_unknown, state_names, param_names)
         else:
