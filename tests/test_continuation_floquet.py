@@ -56,6 +56,32 @@ def _periodic_factors(N, n, spectra, seed=3, coupling=0.3):
     return np.array(gam)
 
 
+def test_floor_keeps_the_product_for_strongly_damped_modes():
+    """A gas film's modes give multipliers far below 1e-10: with floor 0 they force the
+    lifted problem; with floor 1e-3 the product is used and every multiplier above the
+    floor still matches the construction (and the lifted values) to 1e-8."""
+    N, n = 12, 8
+    theta = 0.21
+    rot = 0.97 * np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    spectra = [(0, rot), (2, 0.999), (3, -0.9), (4, 10.0 ** (-40 / N)),
+               (5, 10.0 ** (-60 / N)), (6, 10.0 ** (-25 / N)), (7, 10.0 ** (-80 / N))]
+    gam = _periodic_factors(N, n, spectra, seed=7, coupling=0.05)
+    exact = np.array([0.97 ** N * np.exp(1j * theta * N), 0.97 ** N * np.exp(-1j * theta * N),
+                      0.999 ** N, 0.9 ** N])
+    full = floquet.multipliers(gam)
+    floored = floquet.multipliers(gam, floor=1e-3)
+    assert full.method.startswith("lifted") and floored.method == "product"
+    for mu in exact:
+        for m in (full, floored):
+            assert np.min(np.abs(m.values - mu)) / abs(mu) < 1e-8
+    assert np.all(np.abs(floored.values[4:]) < 1e-10)   # the damped ones stay tiny
+    # the sharper bound is far below n eps prod ||Gamma_k|| for scaled transfer matrices
+    D = np.diag(10.0 ** np.arange(n))                   # states in very different units
+    scaled = np.array([D @ G @ np.linalg.inv(D) for G in gam])
+    _, err, log_bound = floquet.product_error_bound(scaled)
+    assert err < 1e-6 * n * floquet.EPS * 10.0 ** log_bound
+
+
 def test_periodic_product_eigenvalues_against_construction():
     N, n = 25, 6
     theta = 0.13

@@ -233,6 +233,9 @@ def nonlinear_model_data(ctx, options, log=None) -> dict:
             "name": name[:36]}
 
 
+FLOQUET_FLOOR = 0.1
+
+
 class NonlinearExcited:
     """The ring-excited nonlinear rotor-bearing system (thesis 2.5.6-2.5.8) with the
     interface the periodic runners use (as LinearExcitedRotor's): SI parameters
@@ -281,15 +284,22 @@ class NonlinearExcited:
         e = self.system.forced() if form == "forced" else self.system.oscillator()
         rhs = ca.substitute(e["rhs"], e["p"], self._sys_params(q))
         if form == "forced":
-            return OdeProblem(rhs, e["y"], q, t=e["t"],
+            prob = OdeProblem(rhs, e["y"], q, t=e["t"],
                               period=2 * ca.pi * self.system.time_scale / q[1],
                               param_names=list(PARAM_NAMES), state_names=e["state_names"],
                               name=name + "_forced", compile=compile)
-        if form == "oscillator":
-            return OdeProblem(rhs, e["y"], q, param_names=list(PARAM_NAMES),
+        elif form == "oscillator":
+            prob = OdeProblem(rhs, e["y"], q, param_names=list(PARAM_NAMES),
                               state_names=e["state_names"], name=name + "_osc",
                               compile=compile)
-        raise ValueError(f"form must be 'forced' or 'oscillator', got {form!r}")
+        else:
+            raise ValueError(f"form must be 'forced' or 'oscillator', got {form!r}")
+        # The films' strongly damped modes give multipliers down to 1e-18 and below:
+        # asking 1e-8 relative accuracy of those forces the lifted eigenproblem (0.5 s
+        # per point at 220 states, 10x the product). Stability needs those near the unit
+        # circle: 1e-8 relative above 0.1 (below it, 1e-9 absolute).
+        prob.floquet_floor = FLOQUET_FLOOR
+        return prob
 
     def state_scale(self, oscillator=False) -> np.ndarray:
         s = np.asarray(self.system.state_scale)

@@ -188,7 +188,8 @@ def _settings(free, orbit, problem, ds_min, ds_max, tol, max_iter, adapt_every,
             "adapt_every": adapt_every, "max_period": max_period or 0.0,
             "locate": locate, "autonomous": not problem.forced, "problem": problem.name,
             "fast_iterations": 3 if not chord else 5, "linear_solver": linear_solver,
-            "period_multiple": getattr(problem, "period_multiple", 1)}
+            "period_multiple": getattr(problem, "period_multiple", 1),
+            "floquet_floor": getattr(problem, "floquet_floor", 0.0)}
 
 
 def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,

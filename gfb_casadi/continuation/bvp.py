@@ -8,6 +8,7 @@ product weights Y by the quadrature weights in tau.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,6 +60,9 @@ class PeriodicGuess:
     direction: np.ndarray | None = None
     ds: float = 0.0
     mesh: np.ndarray | None = None
+
+
+_LU_CHOICE: dict = {}      # (problem name, n, ntst, ncol, scheme) -> "condensed" | "splu"
 
 
 class PeriodicBVP:
@@ -125,21 +129,13 @@ class PeriodicBVP:
 
     def factor(self, z) -> "Factorization":
         """Linearise at z and factor the collocation block (solver chosen by
-        ``self.linear_solver``: "condensed", "splu" or "auto": condensed when df/dy
-        has more than 10 % nonzeros)."""
+        ``self.linear_solver``: "condensed", "splu" or "auto", see ``_auto_solver``)."""
         Y, T, p = self.unpack(z)
         kind = self.linear_solver
         if kind == "auto":
-            kind = "condensed" if self.coll.S_rows.size > 0.1 * self.problem.n ** 2 \
-                else "splu"
+            kind = self._auto_solver(Y, T, p)
         lin = self.coll.linearize(Y, T, p, assemble=(kind == "splu"))
-        if kind == "splu":
-            fac = SparseLU(lin["J"])
-        else:
-            coll = self.coll
-            fac = CondensedLU(coll.condensation_blocks(lin), coll.idx, self.problem.n,
-                              matvec=lambda x: coll.jacobian_vector(lin, x),
-                              transposed=True)
+        fac = self._factor_block(kind, lin)
         fac.norm_inf = self.coll.jacobian_norm_bound(lin)
         cols = []
         if self.auto:
@@ -149,6 +145,34 @@ class PeriodicBVP:
         B = np.array(cols).T.reshape(self.nY, -1)
         X = fac.solve(B).reshape(B.shape) if B.shape[1] else B
         return Factorization(z.copy(), lin, fac, B, X)
+
+    def _factor_block(self, kind, lin):
+        if kind == "splu":
+            return SparseLU(lin["J"])
+        coll = self.coll
+        return CondensedLU(coll.condensation_blocks(lin), coll.idx, self.problem.n,
+                           matvec=lambda x: coll.jacobian_vector(lin, x), transposed=True)
+
+    def _auto_solver(self, Y, T, p) -> str:
+        """"condensed" when df/dy has more than 10 % nonzeros; below that the faster of
+        the two, timed once per process, problem name and mesh size (the
+        fill of SuperLU depends on the pattern, not only on the density: a 220-state
+        rotor-gas-film model with 9.5 % nonzeros took 10.4 s with SuperLU and 0.7 s
+        condensed; chains of sparsely coupled modes are the other way round)."""
+        if self.coll.S_rows.size > 0.1 * self.problem.n ** 2:
+            return "condensed"
+        cache = _LU_CHOICE
+        key = (self.problem.name, self.problem.n, self.coll.N, self.coll.m,
+               self.coll.scheme)
+        if key not in cache:
+            times = {}
+            for kind in ("condensed", "splu"):
+                t0 = time.perf_counter()
+                self._factor_block(kind, self.coll.linearize(Y, T, p,
+                                                             assemble=(kind == "splu")))
+                times[kind] = time.perf_counter() - t0
+            cache[key] = min(times, key=times.get)
+        return cache[key]
 
     def bordered(self, F: "Factorization", z=None) -> BorderedSolver:
         """BorderedSolver of F with the current phase and arclength rows."""
@@ -221,7 +245,8 @@ class PeriodicBVP:
         Y, T, p = self.unpack(z)
         try:
             F = self.factor(z) if F is None else F
-            mult = floquet.multipliers(F.gammas(self.coll))
+            mult = floquet.multipliers(F.gammas(self.coll),
+                                       floor=getattr(self.problem, "floquet_floor", 0.0))
         except LINALG_ERRORS as exc:           # singular blocks: no multipliers
             return self._orbit_without_multipliers(z, res, str(exc))
         lin = F.lin

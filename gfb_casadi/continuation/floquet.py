@@ -75,29 +75,72 @@ class Multipliers:
     error_bound: float
 
 
-def multipliers(gammas: np.ndarray, rel_tol: float = 1e-8) -> Multipliers:
+def multipliers(gammas: np.ndarray, rel_tol: float = 1e-8, floor: float = 0.0) -> Multipliers:
     """Eigenvalues of ``Gamma_{N-1} ... Gamma_0`` (gammas: (N, n, n)), sorted.
 
+    The explicit product is used when its error bound (``product_error_bound``) is
+    below ``rel_tol * max(min(1, smallest |mu|), floor)``, else the lifted eigenproblem.
+    ``floor`` = 0 asks for every multiplier to ``rel_tol`` relative; a floor > 0 only
+    for those above it (stability and bifurcations only need the multipliers near the
+    unit circle; strongly damped modes, such as a gas film's, give multipliers far below
+    any floor and would otherwise force the lifted problem of size L n at every point).
     Non-finite transfer matrices (a diverged Newton iterate) give NaN multipliers with
     method "failed" instead of an exception."""
     N, n, _ = gammas.shape
     if not np.all(np.isfinite(gammas)):
         return Multipliers(np.full(n, np.nan + 0j), "failed", np.inf)
-    P = product(gammas)
+    gammas = balanced(gammas)
+    P, err, log_bound = product_error_bound(gammas)
     if not np.all(np.isfinite(P)):      # the product overflowed: only the lifted form
         P = np.zeros_like(P)
     mu = np.linalg.eigvals(P)
-    norms = norm2_estimate(gammas)
-    log_bound = float(np.sum(np.log10(np.maximum(norms, 1e-300))))
-    err = n * EPS * 10.0 ** min(log_bound, 300.0)
     smallest = float(np.min(np.abs(mu)))
-    if err <= rel_tol * min(1.0, smallest):
+    if err <= rel_tol * max(min(1.0, smallest), floor):
         return Multipliers(_sort(mu), "product", err)
     # groups with spread about 1e5 each, enough for multipliers down to 1e-10 * ||P||
     spread = max(log_bound, 0.0) + 10.0
     L = int(min(N, max(2, np.ceil(spread / 5.0))))
     mu_l = lifted_eigenvalues(group_products(gammas, L))
     return Multipliers(_sort(mu_l), f"lifted({L})", err)
+
+
+def balanced(gammas: np.ndarray) -> np.ndarray:
+    """``D^-1 Gamma_i D`` (N, n, n) with one diagonal D of powers of 2 for all intervals
+    (LAPACK's balancing of mean |Gamma_i|): the product becomes ``D^-1 P D``, with the
+    same eigenvalues and no rounding, while states in very different units (a film's
+    pressures beside a rotor's velocities) no longer inflate the transfer matrices'
+    norms, the error bound and the number of lifted groups (measured on a 220-state
+    rotor-gas-film orbit: norms 220 -> 6.9, prod ||Gamma_i|| 1e28 -> 1e10)."""
+    A = np.mean(np.abs(gammas), axis=0)
+    _, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
+    return gammas * (1.0 / scale)[None, :, None] * scale[None, None, :]
+
+
+def product_error_bound(gammas: np.ndarray):
+    """(P, err, log_bound): the product ``Gamma_{N-1} ... Gamma_0`` (n, n), a bound of the
+    absolute error of its computed entries (first order in eps),
+    ``n eps sum_k ||S_k|| ||Gamma_k|| ||P_k||`` with the prefix ``P_k = Gamma_{k-1} ..
+    Gamma_0`` and suffix ``S_k = Gamma_{N-1} .. Gamma_{k+1}`` products (each rounding
+    error is carried by the exact factors around it; far below ``n eps prod ||Gamma_k||``
+    when the transfer matrices' norms come from scaling rather than growth), and
+    log10 of ``prod ||Gamma_k||`` (the spread the lifted groups must absorb)."""
+    N, n, _ = gammas.shape
+    prefix = [np.eye(n)]
+    for G in gammas:
+        prefix.append(G @ prefix[-1])
+    suffix = [np.eye(n)]
+    for G in gammas[:0:-1]:
+        suffix.append(suffix[-1] @ G)
+    suffix = suffix[::-1]                       # suffix[k] = Gamma_{N-1} .. Gamma_{k+1}
+    with np.errstate(over="ignore", invalid="ignore"):
+        pn = norm2_estimate(np.array(prefix[:-1]))
+        sn = norm2_estimate(np.array(suffix))
+        gn = norm2_estimate(gammas)
+        err = float(n * EPS * np.sum(sn * gn * pn))
+    log_bound = float(np.sum(np.log10(np.maximum(gn, 1e-300))))
+    if not np.isfinite(err):
+        err = np.inf
+    return prefix[-1], err, log_bound
 
 
 def norm2_estimate(gammas: np.ndarray, iterations: int = 6) -> np.ndarray:

@@ -72,6 +72,9 @@ class OdeProblem:
             f"y[{i}]" for i in range(self.n)]
         self.name, self.compile = name, compile
         self.period_multiple = 1            # orbits of k * T(p) (period-doubled branches)
+        # Floquet multipliers are computed to 1e-8 relative above this modulus (0: all;
+        # floquet.multipliers); a problem with strongly damped modes may set e.g. 1e-6
+        self.floquet_floor = 0.0
         self._models: dict[int, dict] = {}
         self._point = None
         if self.forced:
