@@ -253,6 +253,7 @@ ANALYSIS_OPTIONS = {
     "stability_map": {**_PERIODIC, "campbell_speed_range": ("range", {}),
                       "campbell_points": ("int", {"ge": 2}), "modes": ("int", {"ge": 1}),
                       "campbell": ("analysis", {"type": "campbell"}),
+                      "compare_with": ("analysis", {"type": "stability_map"}),
                       "store_branches": ("bool", {}), "boundary": ("bool", {}),
                       "boundary_ds": ("num", {"gt": 0}),
                       "boundary_max_steps": ("int", {"ge": 1})},

@@ -4,8 +4,11 @@
   one panel per (delta, Omega_ex), stable points filled and unstable open, special points
   marked (thesis Figs 4.3.1-4.3.2).
 - ``stability_map``: threshold speed of instability vs excitation frequency per delta,
-  with the unexcited threshold and Omega_cr2 - Omega_cr1 (thesis Fig 4.3.3); a nonlinear
-  map in the same group (``threshold_speed_nonlinear``) is drawn beside the linear one.
+  with the unexcited threshold and Omega_cr2 - Omega_cr1 (thesis Fig 4.3.3); with the
+  group attribute ``compare_with`` (another stability_map group of the file, e.g. the
+  other model), also ``stability_map_compare``: both maps' threshold speeds divided by
+  their unexcited thresholds, per delta, so that a linear and a nonlinear map with
+  thresholds far apart are seen together (Fig 4.3.3 a, b).
 """
 from __future__ import annotations
 
@@ -68,11 +71,9 @@ def plot_stability_map(group, out_dir) -> list:
     base = float(group["unexcited_threshold_speed"][()])
     diff = float(group["critical_speed_difference"][()]) if \
         "critical_speed_difference" in group else np.nan
+    model = str(group.attrs.get("model", "linear"))
     for i, (ax, d) in enumerate(zip(axes.ravel(), deltas)):
-        ax.plot(wex, th[i], "o-", color="k", ms=3, label="linear")
-        if "threshold_speed_nonlinear" in group:
-            ax.plot(wex, group["threshold_speed_nonlinear"][()][i], "s--", color="tab:blue",
-                    ms=3, label="nonlinear")
+        ax.plot(wex, th[i], "o-", color="k", ms=3, label=f"{model} model")
         if "boundary" in group:
             for key in group["boundary"]:
                 b = group["boundary"][key]
@@ -98,4 +99,35 @@ def plot_stability_map(group, out_dir) -> list:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    return [_save(fig, group, out_dir, "stability_map")]
+    out = [_save(fig, group, out_dir, "stability_map")]
+    other = str(group.attrs.get("compare_with", ""))
+    if other and other in group.file and "threshold_speed" in group.file[other]:
+        out.append(_plot_comparison(group, group.file[other], out_dir))
+    return out
+
+
+def _plot_comparison(group, other, out_dir):
+    """Threshold / unexcited threshold vs Omega_ex of two maps, one panel per delta of
+    ``group`` (the other map's curve where it has the same delta)."""
+    plt = _pyplot()
+    deltas = group["delta"][()]
+    fig, axes = plt.subplots(1, len(deltas), figsize=(4.6 * len(deltas), 3.6), squeeze=False)
+    styles = (("o-", "k"), ("s--", "tab:blue"))
+    for i, (ax, d) in enumerate(zip(axes.ravel(), deltas)):
+        for (mk, color), g in zip(styles, (group, other)):
+            j = np.nonzero(np.isclose(g["delta"][()], d))[0]
+            base = float(g["unexcited_threshold_speed"][()])
+            if not len(j) or not np.isfinite(base):
+                continue
+            ax.plot(g["excitation_frequency"][()], g["threshold_speed"][()][j[0]] / base,
+                    mk, color=color, ms=3,
+                    label=f"{g.attrs.get('model', 'linear')} ({g.name.lstrip('/')}, "
+                          f"{base:.0f} rad/s unexcited)")
+        ax.axhline(1.0, color="0.5", ls=":")
+        ax.set_title(f"delta = {d:g}", fontsize=9)
+        ax.set_xlabel("excitation frequency [rad/s]")
+        ax.set_ylabel("threshold speed / unexcited threshold [1]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, group, out_dir, "stability_map_compare")

@@ -42,3 +42,23 @@ def test_neimark_sacker_located_at_exact_threshold(tmp_path):
     assert len(ns) == 1
     assert ns[0].parameter == pytest.approx(OMEGA_TH, rel=1e-8)
     assert np.max(np.abs(ns[0].multipliers)) == pytest.approx(1.0, abs=1e-8)
+
+
+def test_stop_on_loss_ends_the_branch_at_the_located_threshold():
+    t = ca.SX.sym("t"); y = ca.SX.sym("y", 4); p = ca.SX.sym("p", 1)
+    x, yy, vx, vy = y[0], y[1], y[2], y[3]
+    ax = (-C * vx - K * x - Q * p[0] * yy) / M
+    ay = (-C * vy - K * yy + Q * p[0] * x) / M - 9.81e3
+    prob = OdeProblem(rhs=ca.vertcat(vx, vy, ax, ay), y=y, p=p, t=t,
+                      period=2 * np.pi / 150.0, param_names=["speed"])
+    orbit = solve_periodic(prob, np.tile([0.0, -9.81e3 / K, 0, 0], (20, 1)),
+                           {"speed": 1000.0}, ntst=20, ncol=4)
+    full = continue_periodic(prob, orbit, free="speed", ds=100.0, max_steps=60,
+                             bounds={"speed": (1000.0, 3000.0)})
+    short = continue_periodic(prob, orbit, free="speed", ds=100.0, max_steps=60,
+                              bounds={"speed": (1000.0, 3000.0)}, stop_on_loss=True)
+    assert full.parameter[-1] >= 3000.0 - 1e-6 and short.parameter[-1] < 3000.0
+    assert short.stop_reason.startswith("stability lost")
+    assert not short.stable[-1] and short.stable[-2]
+    np.testing.assert_allclose(short.parameter, full.parameter[:len(short)], rtol=1e-12)
+    assert short.special_points[0].parameter == pytest.approx(OMEGA_TH, rel=1e-8)

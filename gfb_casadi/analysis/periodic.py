@@ -29,6 +29,8 @@ Case keys (both analyses; validated by ``case_spec.ANALYSIS_OPTIONS``, documente
 stability_map only:
   campbell_speed_range: [200, 3000]  # rad/s: critical speeds for Omega_cr2 - Omega_cr1
   campbell: <analysis name>        # also read critical_speeds from that campbell group
+  compare_with: <analysis name>    # another stability_map (say, the other model): the
+                                   #   plot stability_map_compare shows both
   store_branches: false            # keep every branch of the map in the file
   boundary: true                   # also trace the boundary in (Omega_ex, Omega) by
                                    #   two-parameter continuation (periodic_ns2.py) from
@@ -69,7 +71,7 @@ def deltas(opts) -> np.ndarray:
     return np.array([float(opts.get("delta", 0.3))])
 
 
-def _job(data, opts, wex, delta) -> dict:
+def _job(data, opts, wex, delta, stop_on_loss=False) -> dict:
     nonlinear = data.get("kind") == "nonlinear"
     return {"model": data, "form": opts.get("form", "forced"),
             "excitation_frequency": float(wex), "delta": float(delta),
@@ -77,7 +79,7 @@ def _job(data, opts, wex, delta) -> dict:
             "ds": float(opts.get("ds", 100.0)), "max_steps": int(opts.get("max_steps", 400)),
             "ntst": opts.get("ntst", "auto"), "ncol": int(opts.get("ncol", 6)),
             "max_frequency": float(opts.get("max_frequency", 2500.0)),
-            "outputs": list(opts.get("outputs", [])),
+            "outputs": list(opts.get("outputs", [])), "stop_on_loss": stop_on_loss,
             "name": data["name"] if nonlinear else "linear_excited"}
 
 
@@ -210,7 +212,8 @@ def run_stability_map(ctx, spec, group) -> bool:
     model = _check_model(opts)
     wex, dl = excitation_frequencies(opts), deltas(opts)
     grid = [(0.0, float(wex[0]))] + [(d, w) for d in dl for w in wex]
-    jobs = [_job(data, opts, w, d) for d, w in grid]
+    stop = not opts.get("store_branches", False)      # only the first loss is needed
+    jobs = [_job(data, opts, w, d, stop_on_loss=stop) for d, w in grid]
     labels = ["unexcited"] + [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid[1:]]
     records = _run_jobs(ctx, group, grid, jobs, labels,
                         store=bool(opts.get("store_branches", False)))
@@ -243,11 +246,11 @@ def run_stability_map(ctx, spec, group) -> bool:
                              ("band_high", "rad/s", "highest Omega_ex of that band")):
         write_dataset(group, f"anti_resonance_{key}", [a[key] for a in ar], units, desc,
                       ["delta"])
-    if model == "linear":
-        cmp = campbell_comparison(ctx, opts, data, base, group.file)
-        for key, (value, units, desc) in cmp.items():
-            write_dataset(group, key, value, units, desc)
-    group.attrs.update({"model": model, "form": opts.get("form", "forced")})
+    cmp = campbell_comparison(ctx, opts, data, base, group.file)
+    for key, (value, units, desc) in cmp.items():
+        write_dataset(group, key, value, units, desc)
+    group.attrs.update({"model": model, "form": opts.get("form", "forced"),
+                        "compare_with": str(opts.get("compare_with", ""))})
     if opts.get("boundary", False) and model == "nonlinear":
         ctx.log(f"{spec.name}: boundary tracing is available for model: linear only")
     elif opts.get("boundary", False):

@@ -58,32 +58,64 @@ def threshold(parameter, stable, special_points, lo=None):
 
 def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
     """max |nontrivial Floquet multiplier| - 1 of the orbit at a fixed speed (nan if the
-    orbit is not found)."""
+    orbit is not found). guess_orbit: (tau (n_time,), state (n_time, n_state)) of a
+    nearby orbit to start Newton from (else the static state at ``speed``)."""
     guess, period = pm.initial_guess(model, speed, wex, form)
     params = {"speed": speed, "excitation_frequency": wex, "delta": delta}
-    orbit = solve_orbit(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
+    orbit = None
+    if guess_orbit is not None:
+        tau, state = guess_orbit
+        orbit = solve_orbit(prob, state, params, period=period, ntst=ntst, ncol=ncol,
+                            tau=tau)
+    if orbit is None or not orbit.success:
+        orbit = first_orbit(prob, model, guess, params, period, ntst, ncol)
     if not orbit.success:
         return float("nan")
     return float(np.max(np.abs(nontrivial(orbit.multipliers, not prob.forced))) - 1.0)
 
 
+def first_orbit(prob, model, guess, params, period, ntst, ncol):
+    """The orbit at ``params`` from the static ``guess``; for the nonlinear model, when
+    that fails, through smaller ring amplitudes (``_amplitude_ramp``)."""
+    orbit = solve_orbit(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
+    if not orbit.success and params["delta"] > 0 and isinstance(model, pm.NonlinearExcited):
+        orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
+    return orbit
+
+
 def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-6):
     """Threshold speed by Brent's method on ``growth`` between the last stable and the
-    first unstable point of the branch (orbits solved at fixed speed, independent of the
-    engine's special-point location). Returns nan when there is no such bracket."""
+    first unstable point of the branch (orbits solved at fixed speed, each from the
+    branch's orbit at the last stable point, independent of the engine's special-point
+    location). When the last stable or the first unstable point is the located
+    bifurcation itself (growth there +-1e-12), that point is the answer, or the stable
+    point before it is taken. Returns nan when there is no such bracket."""
     p, st = np.asarray(branch.parameter), np.asarray(branch.stable, bool)
     order = np.argsort(p, kind="stable")
     p, st = p[order], st[order]
     bad = np.nonzero(~st)[0]
     if not len(bad) or bad[0] == 0:
         return float("nan")
-    a, b = p[bad[0] - 1], p[bad[0]]
-    f = lambda s: growth(prob, model, form, s, wex, delta, ntst, ncol)  # noqa: E731
-    fa, fb = f(a), f(b)
-    if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
+    k = bad[0]
+    start = (branch.tau[order[k - 1]], branch.state[order[k - 1]])
+
+    def f(speed):
+        return growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=start)
+    b, fb = p[k], f(p[k])
+    if abs(fb) < 1e-9:              # the first unstable point is the located loss itself
+        return float(b)
+    for j in (k - 1, k - 2):
+        if j < 0:
+            return float("nan")
+        a, fa = p[j], f(p[j])
+        if np.isfinite(fa) and np.isfinite(fb) and fa * fb <= 0:
+            break
+    else:
         return float("nan")
     if fb == 0.0:
         return float(b)
+    if fa == 0.0:
+        return float(a)
     return float(brentq(f, a, b, xtol=xtol, rtol=1e-12))
 
 
@@ -114,7 +146,9 @@ def _amplitude_ramp(prob, guess, params, period, ntst, ncol, steps=(0.25, 0.5, 0
 def branch_job(args: dict) -> dict:
     """Continue one branch. args: model (model_data dict), form ("forced"|"oscillator"),
     excitation_frequency (rad/s), delta, speed_range [lo, hi] (rad/s), ds (rad/s),
-    max_steps, ntst, ncol, outputs (names), name (problem name).
+    max_steps, ntst, ncol, outputs (names), name (problem name); optional refine (Brent
+    refinement of the threshold, default True), stop_on_loss (end the branch at the
+    first loss of stability, default False).
 
     Returns {branch (engine Branch, period in s), outputs, output_max, output_min
     (n_point, n_out) m, threshold (rad/s or nan: refined by ``refine_threshold``),
@@ -129,10 +163,8 @@ def branch_job(args: dict) -> dict:
     guess, period = pm.initial_guess(model, lo, wex, form)
     params = {"speed": lo, "excitation_frequency": wex, "delta": delta}
     ntst, ncol = mesh_size(args, wex), int(args.get("ncol", 6))
-    orbit = solve_orbit(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
+    orbit = first_orbit(prob, model, guess, params, period, ntst, ncol)
     nonlinear = args["model"].get("kind") == "nonlinear"
-    if nonlinear and not orbit.success and delta > 0:
-        orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
     out = {"excitation_frequency": wex, "delta": delta, "outputs": list(args.get("outputs", [])),
            "time_scale": model.time_scale, "state_scale": model.state_scale(form == "oscillator")}
     if not orbit.success:
@@ -141,7 +173,8 @@ def branch_job(args: dict) -> dict:
     branch = continue_periodic(prob, orbit, free="speed", ds=float(args.get("ds", 25.0)),
                                ds_max=float(args.get("ds_max", 4 * args.get("ds", 25.0))),
                                max_steps=int(args.get("max_steps", 400)),
-                               bounds={"speed": (lo, hi)}, tol=1e-9)
+                               bounds={"speed": (lo, hi)}, tol=1e-9,
+                               stop_on_loss=bool(args.get("stop_on_loss", False)))
     branch.period = branch.period * model.time_scale
     for sp in branch.special_points:
         sp.period *= model.time_scale
@@ -149,8 +182,10 @@ def branch_job(args: dict) -> dict:
     values = np.einsum("ok,ptk->pto", O, branch.state)
     located, kind = threshold(branch.parameter, branch.stable, branch.special_points)
     th = located
-    if kind not in ("none", "unstable_from_start") and not nonlinear:
-        refined = refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol)
+    if kind not in ("none", "unstable_from_start") and args.get("refine", True):
+        xtol = 1e-6 if not nonlinear else 1e-5 * lo        # rad/s (nonlinear: 4 s/orbit)
+        refined = refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol,
+                                   xtol=xtol)
         th = refined if np.isfinite(refined) else located
     return dict(out, success=len(branch) > 1, message=branch.stop_reason, branch=branch,
                 output_max=values.max(axis=1), output_min=values.min(axis=1),

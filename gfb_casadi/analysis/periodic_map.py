@@ -61,30 +61,54 @@ def _bearings(tables):
     return out
 
 
+def _rotor(data):
+    return pm._Matrices(data["M"], data["K"], data["C"], data["G"], data["T"],
+                        data["master_dofs"])
+
+
+def modes_at(data, speed, n_modes=8):
+    """(damped frequencies rad/s, log decrements) of the unexcited model at ``speed``
+    (rad/s): the rotor on the tabulated coefficients (linear model), or the eigenvalues
+    of the nonlinear model linearised at its static equilibrium (rotor modes only,
+    ``equilibrium.linearise``)."""
+    if data.get("kind") != "nonlinear":
+        r = modal.eigen(_rotor(data), _bearings(data["bearings"]), float(speed), n_modes)
+        return np.asarray(r.damped_frequency), np.asarray(r.log_decrement)
+    from gfb_casadi.analysis.equilibrium import linearise, solve_equilibrium
+    system = pm.build_model(data).system
+    eq = solve_equilibrium(system, float(speed))
+    if not eq.success:
+        return np.full(n_modes, np.nan), np.full(n_modes, np.nan)
+    lin = linearise(system, eq, n_modes=n_modes)
+    return np.asarray(lin.damped_frequency), np.asarray(lin.log_decrement)
+
+
 def campbell_comparison(ctx, opts, data, base, h5file=None) -> dict:
     """{dataset name: (value, units, description)}: critical speeds of the unexcited
-    linear model (the same rotor and bearing model as the map) over
+    rotor on the linear-approach coefficients of the case's bearings (for the nonlinear
+    model too: the thesis's Omega_cr of 3.3.1 come from a Campbell diagram) over
     ``campbell_speed_range``, Omega_cr2 - Omega_cr1, and the damped natural frequencies
-    at the unexcited threshold speed; plus the named ``campbell`` group's critical speeds
-    when the file has them."""
+    at the map's own unexcited threshold speed (``modes_at``); plus the named
+    ``campbell`` group's critical speeds when the file has them."""
     lo, hi = (float(v) for v in opts.get("campbell_speed_range", [200.0, 3000.0]))
     speeds = np.linspace(lo, hi, int(opts.get("campbell_points", 30)))
-    rotor = pm.build_model(data).rotor
     low = pm.bearing_tables(ctx, speeds, log=ctx.log)
-    cb = modal.campbell(rotor, _bearings(low), speeds, int(opts.get("modes", 8)))
+    cb = modal.campbell(_rotor(data), _bearings(low), speeds, int(opts.get("modes", 8)))
     crit = np.asarray(cb.critical_speeds, float)
     diff = float(crit[1] - crit[0]) if len(crit) >= 2 else float("nan")
-    out = {"critical_speeds": (crit, "rad/s", "critical speeds of the unexcited model "
-                               "(forward whirl crossing Omega)"),
+    out = {"critical_speeds": (crit, "rad/s", "critical speeds of the unexcited rotor on "
+                               "the linear-approach bearing coefficients (forward whirl "
+                               "crossing Omega)"),
            "critical_speed_difference": (diff, "rad/s", "Omega_cr2 - Omega_cr1 "
                                          "(thesis 3.3.1)")}
     if np.isfinite(base):
-        r = modal.eigen(rotor, _bearings(data["bearings"]), float(base), 8)
+        freq, logdec = modes_at(data, base)
+        kind = "nonlinear model linearised at its equilibrium" \
+            if data.get("kind") == "nonlinear" else "linear model"
         out["damped_frequency_at_threshold"] = (
-            np.asarray(r.damped_frequency), "rad/s",
-            "damped natural frequencies of the unexcited model at its threshold speed")
-        out["log_decrement_at_threshold"] = (np.asarray(r.log_decrement), "1",
-                                             "their log decrements")
+            freq, "rad/s", f"damped natural frequencies at the unexcited threshold speed "
+            f"({kind})")
+        out["log_decrement_at_threshold"] = (logdec, "1", "their log decrements")
     name = opts.get("campbell")
     if name and h5file is not None and name in h5file and \
             "critical_speeds" in h5file[name]:

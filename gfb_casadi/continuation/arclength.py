@@ -157,6 +157,8 @@ class _Continuation:
             self.z, self.t, self.F, orbit_a = res.z, t_new, F, orbit
             if res.iterations <= st["fast_iterations"]:
                 self.ds = float(np.sign(self.ds) * min(abs(self.ds) * 1.5, st["ds_max"]))
+            if st.get("stop_on_loss") and not orbit.stable and np.any(self.branch.stable):
+                return "stability lost (stop_on_loss)"
             if not self.in_bounds(self.bvp.unpack(self.z)[2]):
                 return "parameter left its bounds"
             if st["max_period"] and orbit.period > st["max_period"]:
@@ -182,26 +184,29 @@ class _Continuation:
 
 
 def _settings(free, orbit, problem, ds_min, ds_max, tol, max_iter, adapt_every,
-              max_period, locate, chord=True, linear_solver="auto"):
+              max_period, locate, chord=True, linear_solver="auto", stop_on_loss=False):
     return {"free": free, "ntst": orbit.ntst, "ncol": orbit.ncol, "scheme": orbit.scheme,
             "ds_min": ds_min, "ds_max": ds_max, "tol": tol, "max_iter": max_iter,
             "adapt_every": adapt_every, "max_period": max_period or 0.0,
             "locate": locate, "autonomous": not problem.forced, "problem": problem.name,
             "fast_iterations": 3 if not chord else 5, "linear_solver": linear_solver,
             "period_multiple": getattr(problem, "period_multiple", 1),
-            "floquet_floor": getattr(problem, "floquet_floor", 0.0)}
+            "floquet_floor": getattr(problem, "floquet_floor", 0.0),
+            "stop_on_loss": bool(stop_on_loss)}
 
 
 def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
                       path=None, ds_min=1e-6, ds_max=None, tol=1e-9, max_iter=8,
                       adapt_every=0, max_period=None, locate=True, progress=None,
-                      linear_solver="auto"):
+                      linear_solver="auto", stop_on_loss=False):
     """Continue the periodic ``orbit`` of ``problem`` in parameter ``free``.
 
     ds: first step (its sign sets the direction of the free parameter); bounds:
     {name: (lo, hi)}; path: HDF5 file path or h5py Group (the analysis group) to append
-    every point to; progress: callable(str) for progress lines. Returns a Branch whose
-    ``stop_reason`` says why it ended (also stored in the file).
+    every point to; progress: callable(str) for progress lines; stop_on_loss: end the
+    branch at its first unstable point after a stable one (a stability map needs no
+    more; the loss is located first). Returns a Branch whose ``stop_reason`` says why it
+    ended (also stored in the file).
     """
     bounds = dict(bounds or {})
     ds_max = abs(ds) * 10 if ds_max is None else ds_max
@@ -223,7 +228,8 @@ def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
         t = np.zeros(z.size)
     ds = abs(ds)
     settings = _settings(free, orbit, problem, ds_min, ds_max, tol, max_iter,
-                         adapt_every, max_period, locate, linear_solver=linear_solver)
+                         adapt_every, max_period, locate, linear_solver=linear_solver,
+                         stop_on_loss=stop_on_loss)
     settings["bounds"] = json.dumps({k: [float(v[0]), float(v[1])]
                                      for k, v in bounds.items()})
     n_time, n = orbit.state.shape
@@ -275,6 +281,7 @@ def resume_periodic(problem, target, max_steps=100, index=None, progress=None,
                                    "locate", "autonomous", "problem", "period_multiple",
                                    "fast_iterations", "linear_solver")}
     settings["linear_solver"] = str(settings["linear_solver"])
+    settings["stop_on_loss"] = bool(st.get("stop_on_loss", False))
     settings["bounds"] = str(st.get("bounds", "{}"))
     settings["scheme"] = str(settings["scheme"])
     settings["free"] = str(settings["free"])
