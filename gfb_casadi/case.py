@@ -10,6 +10,10 @@ All values are SI (m, kg, s, N, Pa, rad, rad/s). The full key reference with uni
 the "Case file reference" section of README.md; the key sets are the ``_keys`` tuples
 of the ``_parse_*`` functions below, and ``case_spec.ANALYSIS_OPTIONS`` for the analyses
 whose runners read ``spec.options`` (equilibrium, transient, continuation, stability_map).
+
+This module holds the YAML loader and the rotor, bearing and analysis blocks; the
+primitive value checks and :class:`CaseError` are in :mod:`gfb_casadi.case_checks`, the
+option checks of the ``spec.options`` analyses in :mod:`gfb_casadi.case_options`.
 """
 from __future__ import annotations
 
@@ -28,19 +32,10 @@ from gfb_casadi.case_spec import (  # noqa: F401  (re-exported: the Case objects
     FoilMesh, FoilModelOptions, RingSpec, FoilBearingSpec, ModalSpec,
     CampbellSpec, UnbalanceMass, UnbalanceSpec, CoefficientsSpec, CoefficientsExcitedSpec,
     GenericAnalysisSpec, Case, ANALYSIS_OPTIONS, ANALYSIS_REQUIRED)
-
-
-_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")   # case and analysis names (file names)
-
-
-class CaseError(ValueError):
-    """Bad case input. ``path`` is the YAML path (or ``file:line``), ``message`` the rest."""
-
-    def __init__(self, path: str, message: str):
-        self.path = path
-        self.message = message
-        super().__init__(f"{path}: {message}")
-
+from gfb_casadi.case_checks import (  # noqa: F401  (CaseError re-exported)
+    _NAME, CaseError, _block, _frozen, _int, _join, _list, _matrix, _node, _num, _nums,
+    _opt, _range, _show, _str)
+from gfb_casadi.case_options import _parse_options
 
 
 # ---------------------------------------------------------------- YAML loading
@@ -144,123 +139,6 @@ def _parse_root(data, text, source):
     analyses = _parse_analyses(d["analyses"], rotor, bearings)
     return Case(name=name, rotor=rotor, bearings=bearings, analyses=analyses,
                 text=text, source=source)
-
-
-# ---------------------------------------------------------------- value checks
-def _join(path, key):
-    return f"{path}.{key}" if path else key
-
-
-def _block(value, path, keys, required=()):
-    """Check a mapping: known keys only (with a suggestion), required keys present."""
-    if not isinstance(value, dict):
-        raise CaseError(path or "<root>", f"must be a mapping with keys {', '.join(keys)}, "
-                                         f"got {_show(value)}")
-    for key in value:
-        if key not in keys:
-            near = difflib.get_close_matches(str(key), keys, n=1, cutoff=0.6)
-            hint = f"; did you mean '{near[0]}'?" if near else \
-                f"; valid keys: {', '.join(keys)}"
-            raise CaseError(_join(path, key), "unknown key" + hint)
-    for key in required:
-        if value.get(key) is None:
-            raise CaseError(_join(path, key), "required key missing")
-    return value
-
-
-def _show(value):
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return "a list"
-    if value is None:
-        return "nothing"
-    return repr(value)
-
-
-def _num(value, path, *, gt=None, ge=None, le=None, lt=None):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CaseError(path, f"must be a number, got {_show(value)}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise CaseError(path, f"must be finite, got {value}")
-    for bound, ok, op in ((gt, lambda: x > gt, ">"), (ge, lambda: x >= ge, ">="),
-                          (lt, lambda: x < lt, "<"), (le, lambda: x <= le, "<=")):
-        if bound is not None and not ok():
-            raise CaseError(path, f"must be {op} {bound:g}, got {value}")
-    return x
-
-
-def _int(value, path, *, ge=None, le=None):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise CaseError(path, f"must be an integer, got {_show(value)}")
-    if ge is not None and value < ge:
-        raise CaseError(path, f"must be >= {ge}, got {value}")
-    if le is not None and value > le:
-        raise CaseError(path, f"must be <= {le}, got {value}")
-    return int(value)
-
-
-def _bool(value, path):
-    if not isinstance(value, bool):
-        raise CaseError(path, f"must be true or false, got {_show(value)}")
-    return value
-
-
-def _str(value, path, choices=None):
-    if not isinstance(value, str) or not value:
-        raise CaseError(path, f"must be a non-empty string, got {_show(value)}")
-    if choices is not None and value not in choices:
-        near = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
-        hint = f"; did you mean '{near[0]}'?" if near else ""
-        raise CaseError(path, f"must be one of {', '.join(choices)}, got '{value}'{hint}")
-    return value
-
-
-def _list(value, path, *, nonempty=True):
-    if not isinstance(value, list):
-        raise CaseError(path, f"must be a list, got {_show(value)}")
-    if nonempty and not value:
-        raise CaseError(path, "must not be empty")
-    return value
-
-
-def _nums(value, path, **bounds):
-    return tuple(_num(v, f"{path}[{i}]", **bounds) for i, v in enumerate(_list(value, path)))
-
-
-def _opt(d, key, path, fn, default=None, **kw):
-    return default if d.get(key) is None else fn(d[key], _join(path, key), **kw)
-
-
-def _node(value, path, n_node):
-    node = _int(value, path)
-    if n_node is not None and not 0 <= node < n_node:
-        raise CaseError(path, f"must be a node of the shaft (0..{n_node - 1}), got {node}")
-    return node
-
-
-def _frozen(arr):
-    arr = np.array(arr, dtype=float)
-    arr.setflags(write=False)
-    return arr
-
-
-def _matrix(value, path):
-    """A 2x2 matrix, or a list of 2x2 matrices (a table): returns (2,2) or (n,2,2)."""
-    msg = "must be a 2x2 matrix [[xx, xy], [yx, yy]] or a list of them"
-    if not isinstance(value, list) or not value:
-        raise CaseError(path, f"{msg}, got {_show(value)}")
-    table = isinstance(value[0], list) and value[0] and isinstance(value[0][0], list)
-    mats = value if table else [value]
-    out = []
-    for k, m in enumerate(mats):
-        p = f"{path}[{k}]" if table else path
-        if not (isinstance(m, list) and len(m) == 2 and
-                all(isinstance(r, list) and len(r) == 2 for r in m)):
-            raise CaseError(p, msg)
-        out.append([[_num(m[i][j], f"{p}[{i}][{j}]") for j in range(2)] for i in range(2)])
-    return _frozen(out if table else out[0])
 
 
 # ---------------------------------------------------------------- rotor
@@ -488,15 +366,6 @@ ROTOR_ANALYSES = ("modal", "campbell", "unbalance", "equilibrium", "transient",
                   "continuation", "stability_map")
 
 
-def _range(value, p, gt=None):
-    rng = _nums(value, p, ge=None if gt is not None else 0, gt=gt)
-    if len(rng) != 2 or rng[1] <= rng[0]:
-        low = f"{gt:g} < low" if gt is not None else "0 <= low"
-        raise CaseError(p, f"must be [low, high] with {low} < high (rad/s), "
-                           f"got {list(rng)}")
-    return rng
-
-
 def _speed_range(d, path):
     return _range(d["speed_range"], _join(path, "speed_range"))
 
@@ -602,164 +471,6 @@ def _parse_analysis(d, path, kind, name, rotor, bearings, earlier=None):
                                    ge=0, lt=1),
             n_phase=_opt(d, "n_phase", path, _int, 24, ge=2), **common)
     return _parse_options(d, path, kind, name, n_node, bearings, earlier)
-
-
-# ------------------------------------------- analyses read through spec.options
-def _outputs(value, p, env):
-    """Output names ``bearing.<name>.x|y`` (a rotor bearing) or ``rotor.node<k>.x|y``."""
-    names = [b.name for b in env["bearings"] if b.node is not None]
-    for i, out in enumerate(_list(value, p)):
-        q, parts = f"{p}[{i}]", _str(out, f"{p}[{i}]").split(".")
-        ok = len(parts) == 3 and parts[2] in ("x", "y") and (
-            parts[0] == "bearing" or (parts[0] == "rotor" and re.fullmatch(r"node\d+",
-                                                                          parts[1])))
-        if not ok:
-            raise CaseError(q, f"must be bearing.<name>.x|y or rotor.node<k>.x|y, got {out!r}")
-        if parts[0] == "bearing" and parts[1] not in names:
-            near = difflib.get_close_matches(parts[1], names, n=1)
-            hint = f"; did you mean 'bearing.{near[0]}.{parts[2]}'?" if near else ""
-            raise CaseError(q, f"no rotor bearing named '{parts[1]}' (bearings: "
-                               f"{', '.join(names) or 'none'}){hint}")
-        if parts[0] == "rotor":
-            _node(int(parts[1][4:]), q, env["n_node"])
-
-
-def _coefficient_modulation(value, p):
-    """{delta_k, delta_c, phase_k, phase_c}: each a number or a 2x2 matrix."""
-    for key, v in _block(value, p, ("delta_k", "delta_c", "phase_k", "phase_c")).items():
-        if isinstance(v, list):
-            if _matrix(v, _join(p, key)).ndim != 2:
-                raise CaseError(_join(p, key), "must be a number or a 2x2 matrix")
-        else:
-            _num(v, _join(p, key))
-
-
-def _modulation(value, p, env):
-    names = tuple(b.name for b in env["bearings"] if b.node is not None)
-    coeffs = ("delta_k", "delta_c", "phase_k", "phase_c")
-    d = _block(value, p, coeffs + names)
-    _coefficient_modulation({k: v for k, v in d.items() if k in coeffs}, p)
-    for name in names:
-        if d.get(name) is not None:
-            _coefficient_modulation(d[name], _join(p, name))
-
-
-def _analysis_ref(value, p, env, type):
-    name, earlier = _str(value, p), env["earlier"]
-    if name not in earlier:
-        near = difflib.get_close_matches(name, list(earlier), n=1)
-        hint = f"; did you mean '{near[0]}'?" if near else ""
-        raise CaseError(p, f"no analysis named '{name}' before this one (it is read from "
-                           f"the result file, so it must run first){hint}")
-    if earlier[name] != type:
-        raise CaseError(p, f"analysis '{name}' must be of type {type}, "
-                           f"not {earlier[name]}")
-
-
-def _modulation_from(value, p, env):
-    d = _block(value, p, ("analysis", "speed", "excitation_frequency"),
-               ("analysis", "speed", "excitation_frequency"))
-    _analysis_ref(d["analysis"], _join(p, "analysis"), env, "coefficients_excited")
-    for key in ("speed", "excitation_frequency"):
-        _num(d[key], _join(p, key), gt=0)
-
-
-def _unbalance_list(value, p, env):
-    for i, u in enumerate(_list(value, p)):
-        q = f"{p}[{i}]"
-        u = _block(u, q, ("node", "mass_eccentricity", "phase"), ("node", "mass_eccentricity"))
-        _node(u["node"], _join(q, "node"), env["n_node"])
-        _num(u["mass_eccentricity"], _join(q, "mass_eccentricity"), ge=0)
-        _opt(u, "phase", q, _num)
-
-
-def _displacement(value, p, env):
-    d = _block(value, p, ("node", "x", "y"))
-    _opt(d, "node", p, _node, n_node=env["n_node"])
-    for key in ("x", "y"):
-        _opt(d, key, p, _num)
-
-
-def _ntst(value, p, env):
-    if value != "auto":
-        if isinstance(value, str):
-            raise CaseError(p, f"must be auto or an integer >= 1, got {value!r}")
-        _int(value, p, ge=1)
-
-
-_CHECKS = {
-    "num": lambda v, p, env, **kw: _num(v, p, **kw),
-    "int": lambda v, p, env, **kw: _int(v, p, **kw),
-    "nums": lambda v, p, env, **kw: _nums(v, p, **kw),
-    "range": lambda v, p, env, **kw: _range(v, p, **kw),
-    "bool": lambda v, p, env: _bool(v, p),
-    "choice": lambda v, p, env, choices: _str(v, p, choices),
-    "node": lambda v, p, env: _node(v, p, env["n_node"]),
-    "nodes": lambda v, p, env: [_node(x, f"{p}[{i}]", env["n_node"])
-                                for i, x in enumerate(_list(v, p))],
-    "unbalances": _unbalance_list, "displacement": _displacement, "outputs": _outputs,
-    "modulation": _modulation, "modulation_from": _modulation_from, "ntst": _ntst,
-    "analysis": _analysis_ref}
-
-
-def _either(opts, path, a, b):
-    if a in opts and b in opts:
-        raise CaseError(_join(path, b), f"give either {a} or {b}, not both")
-
-
-def _only(opts, path, keys, condition):
-    for key in keys:
-        if key in opts:
-            raise CaseError(_join(path, key), f"only with {condition}")
-
-
-def _need(opts, path, keys, condition):
-    for key in keys:
-        if key not in opts:
-            raise CaseError(_join(path, key), f"required key missing ({condition})")
-
-
-def _unbalance_rules(opts, path):
-    _either(opts, path, "unbalances", "iso_grade")
-    if "iso_grade" in opts:
-        _need(opts, path, ("service_speed", "node"), "with iso_grade")
-    else:
-        _only(opts, path, ("service_speed", "node"), "iso_grade")
-
-
-def _parse_options(d, path, kind, name, n_node, bearings, earlier):
-    """A GenericAnalysisSpec whose options are the analysis's keys, checked against
-    ``ANALYSIS_OPTIONS[kind]``; null values count as absent (the runner's default)."""
-    schema = ANALYSIS_OPTIONS[kind]
-    d = _block(d, path, ("name", "type") + tuple(schema), ANALYSIS_REQUIRED.get(kind, ()))
-    opts = {k: v for k, v in d.items() if k not in ("name", "type") and v is not None}
-    env = {"n_node": n_node, "bearings": bearings, "earlier": earlier}
-    for key, value in opts.items():
-        check, kw = schema[key]
-        _CHECKS[check](value, _join(path, key), env, **kw)
-    if kind == "transient":
-        mode = opts.get("mode", "run_up")
-        if mode == "run_up":
-            _need(opts, path, ("speed_range", "acceleration"), "with mode run_up")
-            _only(opts, path, ("speed", "revolutions"), "mode constant_speed or "
-                                                        "initial_value")
-        else:
-            _need(opts, path, ("speed",), f"with mode {mode}")
-            _only(opts, path, ("speed_range", "acceleration"), "mode run_up")
-        if mode != "initial_value":
-            _only(opts, path, ("initial_displacement",), "mode initial_value")
-    if kind in ("transient", "continuation", "stability_map"):
-        _unbalance_rules(opts, path)
-    if kind in ("continuation", "stability_map"):
-        _either(opts, path, "excitation_frequencies", "excitation_frequency_range")
-        if "excitation_frequency_range" not in opts:
-            _only(opts, path, ("n_excitation_frequencies",), "excitation_frequency_range")
-        _either(opts, path, "deltas", "delta")
-        _either(opts, path, "modulation", "modulation_from")
-        if opts.get("model") == "nonlinear":     # the rings excite the foil bearings
-            _only(opts, path, ("modulation", "modulation_from", "table_points"),
-                  "model linear")
-    return GenericAnalysisSpec(name, kind, MappingProxyType(opts))
 
 
 def _parse_analyses(value, rotor, bearings):
