@@ -1,9 +1,10 @@
 """Wall time of the thesis Fig 4.3.1 stability map with --jobs 1 and --jobs 2, the
 anti-resonance table it gives, and seconds per continuation step of the linear excited
-model with its state count.
+model and (``--nonlinear``) of the ring-excited nonlinear model, with their state counts.
 
     python benchmarks/stability_map.py [--case cases/thesis_stability_fig431.yaml]
-                                       [--only map] [--jobs 1 2]
+                                       [--only map] [--jobs 1 2] [--nonlinear]
+                                       [--nonlinear-case cases/thesis_stability_fig433.yaml]
 
 Each run writes to a temporary directory (code-generation cache warm after the first).
 """
@@ -52,34 +53,30 @@ def step_time(case_path):
     return dt / max(len(r["branch"]) - 1, 1), n_state, len(r["branch"])
 
 
-def nonlinear_step_time(case_path, speed=10000.0, wex=450.0, steps=3):
-    """Seconds per continuation step of the nonlinear rotor-GFB model (transient GFB,
-    thesis 2.1, reduced Reynolds) as a forced problem of period 2 pi / Omega_ex, without
-    the ring's foil-base motion (not yet in gfb_transient.py): same Jacobian structure
-    and size as the excited model."""
-    import casadi as ca
-    from gfb_casadi.analysis.equilibrium import build_system, solve_equilibrium
-    from gfb_casadi.analysis.periodic_engine import solve_orbit
-    from gfb_casadi.continuation import OdeProblem, continue_periodic
+def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
+    """Seconds per continuation step of the ring-excited nonlinear model (thesis
+    2.5.6-2.5.8: transient Galerkin-reduced GFBs with the foil base moved by the rings,
+    period 2 pi / Omega_ex), ntst 12, ncol 4, Floquet multipliers included, after the
+    first orbit (whose time, with the one-off timing of the two linear solvers, is
+    returned apart). Returns (s/step, n_state, Floquet method, first-orbit s, points)."""
+    from gfb_casadi.analysis import periodic_model as pm
+    from gfb_casadi.analysis.periodic_branch import first_orbit
+    from gfb_casadi.continuation import continue_periodic
     from gfb_casadi.run import RunContext
     ctx = RunContext(load_case(case_path), tempfile.gettempdir(), quiet=True)
-
-    class _Spec:
-        options = {}
-    system = build_system(ctx, _Spec())
-    eq = solve_equilibrium(system, speed)
-    t, y, p, rhs, _ = system.symbols
-    lam = system.time_scale
-    w = ca.SX.sym("wex")
-    prob = OdeProblem(rhs, y, ca.vertcat(p, w), t=t, period=2 * ca.pi * lam / w,
-                      param_names=["speed_bar", "acc", "unb", "load", "wex"],
-                      name="nl_bench")
-    params = dict(zip(prob.param_names, list(system.params(speed, 0, 0, 1)) + [wex]))
-    orbit = solve_orbit(prob, np.repeat(eq.state[None], 10, 0), params, ntst=12, ncol=6)
+    data = pm.nonlinear_model_data(ctx, {})
+    model = pm.build_model(data)
+    prob = pm.problem(model, "forced", data["name"])
+    guess, period = pm.initial_guess(model, speed, wex)
     t0 = time.perf_counter()
-    b = continue_periodic(prob, orbit, free="speed_bar", ds=100.0 / lam, max_steps=steps,
-                          locate=False)
-    return (time.perf_counter() - t0) / max(len(b) - 1, 1), system.n_state, orbit.floquet_method
+    orbit = first_orbit(prob, model, guess, {"speed": speed, "excitation_frequency": wex,
+                                             "delta": delta}, period, 12, 4)
+    t_first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    b = continue_periodic(prob, orbit, free="speed", ds=100.0, ds_max=400.0,
+                          max_steps=steps, bounds={"speed": (speed, 4 * speed)}, tol=1e-9)
+    spt = (time.perf_counter() - t0) / max(len(b) - 1, 1)
+    return spt, prob.n, orbit.floquet_method, t_first, len(b)
 
 
 def main():
@@ -88,7 +85,9 @@ def main():
     ap.add_argument("--only", default="map")
     ap.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--nonlinear", action="store_true",
-                    help="also time continuation steps of the nonlinear model (minutes)")
+                    help="also time continuation steps of the nonlinear model (a minute)")
+    ap.add_argument("--nonlinear-case",
+                    default=str(ROOT / "cases" / "thesis_stability_fig433.yaml"))
     args = ap.parse_args()
     if args.nonlinear:
         spt, n, how = nonlinear_step_time(args.case)

@@ -1,7 +1,7 @@
 # Thesis Fig 4.3.2 and the linear curve of Fig 4.3.3 ("modified" rotor-bearing model):
 # as cases/thesis_stability_fig431.yaml but with the stiffer bump foil, compliance 0.01
 # (thesis 4.3), delta = 0.2 and 0.4. Linear approach only: the nonlinear curve of
-# Fig 4.3.3 needs the ring's foil-base motion in the transient GFB model (not yet).
+# Fig 4.3.3 is in cases/thesis_stability_fig433.yaml.
 # The unexcited linear model loses stability at about 13.3e3 rad/s here (Guyan rotor).
 # Run:  gfb run cases/thesis_stability_fig432.yaml --out out/ --jobs 2
 name: thesis_stability_fig432

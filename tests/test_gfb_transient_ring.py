@@ -323,3 +323,49 @@ def test_nonlinear_continuation_runs_from_a_case(tmp_path):
         with pytest.raises(ValueError, match="ring"):
             periodic.run_continuation(RunContext(bare, tmp_path, quiet=True),
                                       bare.analysis("cont"), f.create_group("cont"))
+
+
+def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
+    """The nonlinear stability map's unexcited threshold (Neimark-Sacker of the forced
+    orbit at delta = 0 from the collocation Floquet multipliers, refined by Brent) equals
+    the Hopf speed of the static equilibrium, found independently from the eigenvalues
+    of the linearised system (max Re = 0 by brentq), and the modes written at the
+    threshold are the equilibrium's there."""
+    import h5py
+    from scipy.optimize import brentq
+    from gfb_casadi.analysis import periodic, periodic_model as pm
+    from gfb_casadi.analysis.equilibrium import linearise, solve_equilibrium
+    from gfb_casadi.case import parse_case
+    from gfb_casadi.run import RunContext
+    text = TINY_CASE[:TINY_CASE.index("analyses:")].replace(
+        "mesh: {n_theta: 10, n_z: 3}", "mesh: {n_theta: 12, n_z: 4}") + """analyses:
+  - name: map
+    type: stability_map
+    model: nonlinear
+    speed_range: [1500.0, 2100.0]
+    excitation_frequencies: [700.0]
+    deltas: [0.02]
+    ds: 150.0
+    ntst: 12
+    ncol: 4
+    campbell_speed_range: [1000.0, 3000.0]
+    campbell_points: 5
+"""
+    case = parse_case(text)
+    ctx = RunContext(case, tmp_path, quiet=True)
+    with h5py.File(tmp_path / "m.h5", "w") as f:
+        g = f.create_group("map")
+        periodic.run_stability_map(ctx, case.analysis("map"), g)
+        base = float(g["unexcited_threshold_speed"][()])
+        freq = g["damped_frequency_at_threshold"][()]
+        assert g["threshold_speed"].shape == (1, 1) and g.attrs["model"] == "nonlinear"
+    system = pm.build_model(pm.nonlinear_model_data(ctx, {})).system
+
+    def max_real(speed):
+        eq = solve_equilibrium(system, speed)
+        A = system.jacobian(0.0, eq.state, system.params(speed, 0, 0, 1), sparse=False)
+        return float(np.linalg.eigvals(A).real.max())
+    hopf = brentq(max_real, 1500.0, 2000.0, xtol=1e-6)
+    assert base == pytest.approx(hopf, rel=1e-6)
+    lin = linearise(system, solve_equilibrium(system, hopf))
+    np.testing.assert_allclose(freq, lin.damped_frequency[:len(freq)], rtol=1e-5)

@@ -88,3 +88,33 @@ def test_coefficient_types_dispatch_to_their_module(tmp_path, monkeypatch):
         assert plotting.plot_group(analysis_group(f, "e", "coefficients_excited"),
                                    tmp_path) == []
     assert seen == [("c", "/k"), ("e", "/e")]
+
+
+def _map_group(f, name, model, deltas, wex, th, base):
+    g = analysis_group(f, name, "stability_map")
+    write_dataset(g, "excitation_frequency", wex, "rad/s", "w", ["excitation_frequency"])
+    write_dataset(g, "delta", deltas, "1", "d", ["delta"])
+    write_dataset(g, "threshold_speed", th, "rad/s", "t", ["delta", "excitation_frequency"])
+    write_dataset(g, "unexcited_threshold_speed", base, "rad/s", "b")
+    g.attrs["model"] = model
+    return g
+
+
+def test_stability_map_compare_normalises_both_maps(tmp_path, monkeypatch):
+    figs = []
+    monkeypatch.setattr(plotting, "_save", lambda fig, group, out_dir, kind:
+                        figs.append((kind, fig)) or plotting.plot_path(group, out_dir, kind))
+    wex = np.array([100.0, 200.0, 300.0])
+    with h5py.File(tmp_path / "m.h5", "w") as f:
+        _map_group(f, "lin", "linear", [0.2, 0.4], wex,
+                   np.array([[1.0e4, 1.1e4, 1.0e4], [1.0e4, 1.2e4, 1.0e4]]), 1.0e4)
+        nl = _map_group(f, "nl", "nonlinear", [0.4], wex[:2], np.array([[2400.0, 3000.0]]),
+                        2000.0)
+        nl.attrs["compare_with"] = "lin"
+        paths = plotting.plot_group(nl, tmp_path)
+    assert [p.name for p in paths] == ["m_nl_stability_map.png", "m_nl_stability_map_compare.png"]
+    kind, fig = figs[1]
+    lines = [ln for ln in fig.axes[0].get_lines() if ln.get_label().startswith(("linear", "nonl"))]
+    by_model = {ln.get_label().split()[0]: ln for ln in lines}
+    np.testing.assert_allclose(by_model["nonlinear"].get_ydata(), [1.2, 1.5])
+    np.testing.assert_allclose(by_model["linear"].get_ydata(), [1.0, 1.2, 1.0])   # delta 0.4 row
