@@ -2,6 +2,7 @@
 # thesis_stability_fig431.yaml: the thesis reference rotor, Guyan-reduced, on two GFBs of
 # compliance 1, loss factor 0.1) for delta = 0.2, 0.3 and 0.4, beside the linear map:
 # the nonlinear counterpart of Fig 4.3.3 for the softer foil.
+#  - branches_nonlinear: periodic branches of the nonlinear model (as Fig 4.3.1).
 #  - map_linear: the linear approach (as the map of fig431).
 #  - map_nonlinear: the transient GFB models with the rings moving the foil base
 #    (thesis 2.5.6-2.5.8); delta is each ring's dh/c of (2.3.4). Its unexcited threshold
@@ -49,6 +50,18 @@ bearings:
            poisson_ratio: 0.3}
 analyses:
   - {name: campbell, type: campbell, speed_range: [200.0, 3000.0], n_speeds: 29, modes: 8}
+  # Fig 4.3.1 for the nonlinear model: periodic branches (max/min of the journal's x in
+  # GFB 1), delta 0.2, at three excitation frequencies
+  - name: branches_nonlinear
+    type: continuation
+    model: nonlinear
+    speed_range: [2000.0, 3200.0]
+    excitation_frequencies: [175.0, 345.0, 760.0]
+    deltas: [0.2]
+    ds: 100.0
+    ncol: 4
+    max_frequency: 1500.0
+    outputs: [bearing.gfb1.x]
   - name: map_linear
     type: stability_map
     model: linear

@@ -246,7 +246,12 @@ def run_stability_map(ctx, spec, group) -> bool:
                              ("band_high", "rad/s", "highest Omega_ex of that band")):
         write_dataset(group, f"anti_resonance_{key}", [a[key] for a in ar], units, desc,
                       ["delta"])
-    cmp = campbell_comparison(ctx, opts, data, base, group.file)
+    try:
+        cmp = campbell_comparison(ctx, opts, data, base, group.file)
+    except (ValueError, RuntimeError, ArithmeticError) as err:   # the map stands alone
+        ctx.log(f"{spec.name}: no Campbell comparison ({type(err).__name__}: {err})")
+        group.attrs["campbell_comparison_error"] = f"{type(err).__name__}: {err}"
+        cmp = {}
     for key, (value, units, desc) in cmp.items():
         write_dataset(group, key, value, units, desc)
     group.attrs.update({"model": model, "form": opts.get("form", "forced"),
