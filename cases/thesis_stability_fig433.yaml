@@ -7,13 +7,15 @@
 #  - map_nonlinear: the nonlinear approach (thesis 2.5.6-2.5.8): the transient
 #    Galerkin-reduced Reynolds model of each bearing with its foil base moved by the
 #    deformable ring (bearings[i].ring, the ring of cases/thesis_bearing_excited.yaml);
-#    delta is each ring's dh/c of (2.3.4), the same numbers as the linear map's amplitude
-#    ratios (the thesis names both delta; its ring amplitude for the nonlinear curve is
-#    not in the text). Plot stability_map_compare: both thresholds divided by their
-#    unexcited thresholds. The nonlinear model loses stability far below the linear
+#    delta is each ring's dh/c of (2.3.4) (the thesis's ring amplitude for the nonlinear
+#    curve is not in the text): 0.1 and 0.2. At dh/c = 0.4 this stiff foil leaves no
+#    film: from 0.32 on, the orbit at 1800 rad/s (journal 14-20 um peak to peak in a
+#    31 um clearance) goes unstable and no orbit is found from 0.36 on. Plot
+#    stability_map_compare: both thresholds divided by their unexcited thresholds
+#    (delta 0.2 in both). The nonlinear model loses stability far below the linear
 #    approach (about 2.1e3 against 13.3e3 rad/s): the linear approach takes the
 #    coefficients at synchronous whirl, the nonlinear model has the film's own dynamics.
-# Run:  gfb run cases/thesis_stability_fig433.yaml --out out/ --jobs 2   (about 40 min)
+# Run:  gfb run cases/thesis_stability_fig433.yaml --out out/ --jobs 2   (about 15 min)
 #       (--resume continues an interrupted run where it stopped)
 name: thesis_stability_fig433
 rotor:
@@ -71,7 +73,7 @@ analyses:
     speed_range: [1800.0, 3800.0]
     excitation_frequency_range: [150.0, 870.0]
     n_excitation_frequencies: 13
-    deltas: [0.2, 0.4]
+    deltas: [0.1, 0.2]
     ds: 100.0
     ncol: 4
     max_frequency: 1500.0

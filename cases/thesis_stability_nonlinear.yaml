@@ -73,7 +73,7 @@ analyses:
   - name: map_nonlinear
     type: stability_map
     model: nonlinear
-    speed_range: [2000.0, 4000.0]
+    speed_range: [2000.0, 4500.0]
     excitation_frequency_range: [150.0, 870.0]
     n_excitation_frequencies: 13
     deltas: [0.2, 0.3, 0.4]

@@ -81,6 +81,11 @@ def plot_stability_map(group, out_dir) -> list:
                     ax.plot(b["excitation_frequency"][()], b["speed"][()], "-",
                             color="tab:orange", lw=1.2, label="boundary (2-parameter)")
         ax.axhline(base, color="0.5", ls=":", label="unexcited threshold")
+        if "mean_ring_threshold_speed" in group:
+            m = float(group["mean_ring_threshold_speed"][()][i])
+            if np.isfinite(m):
+                ax.axhline(m, color="tab:purple", ls="--", lw=0.8,
+                           label="rings held at their mean")
         if np.isfinite(diff):
             ax.axvline(diff, color="tab:red", ls="--", lw=0.8,
                        label="Omega_cr2 - Omega_cr1")

@@ -330,7 +330,8 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
     orbit at delta = 0 from the collocation Floquet multipliers, refined by Brent) equals
     the Hopf speed of the static equilibrium, found independently from the eigenvalues
     of the linearised system (max Re = 0 by brentq), and the modes written at the
-    threshold are the equilibrium's there."""
+    threshold are the equilibrium's there; so is the threshold with the rings held at
+    their mean deformation when that deformation is zero."""
     import h5py
     from scipy.optimize import brentq
     from gfb_casadi.analysis import periodic, periodic_model as pm
@@ -344,7 +345,7 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
     model: nonlinear
     speed_range: [1500.0, 2100.0]
     excitation_frequencies: [700.0]
-    deltas: [0.02]
+    deltas: [0.0, 0.02]
     ds: 150.0
     ntst: 12
     ncol: 4
@@ -358,7 +359,10 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
         periodic.run_stability_map(ctx, case.analysis("map"), g)
         base = float(g["unexcited_threshold_speed"][()])
         freq = g["damped_frequency_at_threshold"][()]
-        assert g["threshold_speed"].shape == (1, 1) and g.attrs["model"] == "nonlinear"
+        mean_ring = g["mean_ring_threshold_speed"][()]
+        assert g["threshold_speed"].shape == (2, 1) and g.attrs["model"] == "nonlinear"
+        # delta 0: the excited job is the unexcited one
+        assert g["threshold_speed"][0, 0] == pytest.approx(base, rel=1e-9)
     system = pm.build_model(pm.nonlinear_model_data(ctx, {})).system
 
     def max_real(speed):
@@ -367,5 +371,9 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
         return float(np.linalg.eigvals(A).real.max())
     hopf = brentq(max_real, 1500.0, 2000.0, xtol=1e-6)
     assert base == pytest.approx(hopf, rel=1e-6)
+    # the rings held at their mean deformation with dh/c = 0: the plain bearing again
+    # (scan and Brent on the rotor modes' growth, against the map's Neimark-Sacker)
+    assert mean_ring[0] == pytest.approx(hopf, rel=1e-6)
+    assert np.isfinite(mean_ring[1]) and mean_ring[1] != mean_ring[0]
     lin = linearise(system, solve_equilibrium(system, hopf))
     np.testing.assert_allclose(freq, lin.damped_frequency[:len(freq)], rtol=1e-5)

@@ -44,7 +44,8 @@ from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSys
 class Equilibrium:
     """Equilibrium at ``speed`` (rad/s). state (n_state,) dimensionless (system layout);
     journals (n_bearing, 2) m; forces (n_bearing, 2) N on the shaft; residual_norm
-    (inf-norm of f); iterations; message."""
+    (inf-norm of f); iterations; message; params: the parameter vector it solved for
+    (None: ``system.params(speed, 0, 0, 1)``)."""
     success: bool
     speed: float
     state: np.ndarray
@@ -53,6 +54,7 @@ class Equilibrium:
     residual_norm: float
     iterations: int
     message: str = ""
+    params: np.ndarray | None = None
 
 
 def _held_deflection(system: RotorBearingSystem, load, journals):
@@ -104,13 +106,16 @@ def initial_guess(system: RotorBearingSystem, speed: float) -> np.ndarray:
 
 
 def solve_equilibrium(system: RotorBearingSystem, speed: float, y0=None, tol=1e-10,
-                      max_iter=60) -> Equilibrium:
-    """Newton on ``f(y) = 0`` at constant ``speed`` (rad/s), no unbalance.
+                      max_iter=60, params=None) -> Equilibrium:
+    """Newton on ``f(y) = 0`` at constant ``speed`` (rad/s), no unbalance, at t = 0.
+    params: the system's parameter vector instead of ``system.params(speed, 0, 0, 1)``
+    (e.g. a ring held at its mean deformation: ``excitation_frequency`` 0, amplitude
+    dh/c, see ``models/system.py``).
 
     Converged when ``max|f| < tol * max(1, max|J| max|y|)``: relative to the size of the
     terms that cancel in f, so that stiff rotors (terms ~1e6 in the dimensionless
     state) are not held to a tolerance below their round-off."""
-    p = system.params(speed, 0.0, 0.0, 1.0)
+    p = system.params(speed, 0.0, 0.0, 1.0) if params is None else np.asarray(params, float)
     y = initial_guess(system, speed) if y0 is None else np.array(y0, float)
     I = sp.identity(system.n_state, format="csc")
     f = system.rhs(0.0, y, p)
@@ -144,7 +149,8 @@ def solve_equilibrium(system: RotorBearingSystem, speed: float, y0=None, tol=1e-
     ok = nf < tol
     forces = system.bearing_forces(0.0, y, p).reshape(-1, 2)
     return Equilibrium(ok, float(speed), y, system.journals(y), forces, nf, it,
-                       "converged" if ok else f"not converged, |f| = {nf:.3g}")
+                       "converged" if ok else f"not converged, |f| = {nf:.3g}",
+                       None if params is None else p)
 
 
 # --------------------------------------------------------------------------- linearisation
@@ -169,7 +175,7 @@ class Linearisation:
 
 def linearise(system: RotorBearingSystem, eq: Equilibrium, threshold=0.4,
               n_modes: int | None = None) -> Linearisation:
-    p = system.params(eq.speed, 0.0, 0.0, 1.0)
+    p = system.params(eq.speed, 0.0, 0.0, 1.0) if eq.params is None else eq.params
     A = system.jacobian(0.0, eq.state, p, sparse=False)
     lam, vec = scipy.linalg.eig(A)
     lam = lam * system.time_scale

@@ -47,7 +47,7 @@ from gfb_casadi.sweep import make_executor, run_sweep
 from . import periodic_model as pm
 from .periodic_branch import branch_job, mesh_size as pm_mesh
 from .periodic_io import write_branch, write_failure
-from .periodic_map import anti_resonance, campbell_comparison
+from .periodic_map import anti_resonance, campbell_comparison, mean_ring_threshold
 
 
 def _options(spec) -> dict:
@@ -246,6 +246,8 @@ def run_stability_map(ctx, spec, group) -> bool:
                              ("band_high", "rad/s", "highest Omega_ex of that band")):
         write_dataset(group, f"anti_resonance_{key}", [a[key] for a in ar], units, desc,
                       ["delta"])
+    if model == "nonlinear":
+        _mean_ring(ctx, spec, opts, data, wex, dl, T, group)
     try:
         cmp = campbell_comparison(ctx, opts, data, base, group.file)
     except (ValueError, RuntimeError, ArithmeticError) as err:   # the map stands alone
@@ -265,6 +267,21 @@ def run_stability_map(ctx, spec, group) -> bool:
                 f"rad/s, gain {ar[i]['gain']:.1f} rad/s, width {ar[i]['width']:.1f} rad/s "
                 f"(unexcited threshold {base:.1f} rad/s)")
     return all(ok)
+
+
+def _mean_ring(ctx, spec, opts, data, wex, dl, T, group):
+    """Nonlinear model: per delta, the threshold with the rings held at their mean
+    deformation (``periodic_map.mean_ring_threshold``) and the threshold gain over it."""
+    mean = np.array([mean_ring_threshold(data, d, opts["speed_range"]) for d in dl])
+    write_dataset(group, "mean_ring_threshold_speed", mean, "rad/s", "threshold speed "
+                  "with the rings held still at their mean deformation (static foil-base "
+                  "lobing: the ring's mean effect without the parametric one)", ["delta"])
+    gain = [anti_resonance(wex, T[i], mean[i])["gain"] for i in range(len(dl))]
+    write_dataset(group, "anti_resonance_gain_over_mean_ring", gain, "rad/s",
+                  "largest threshold speed minus mean_ring_threshold_speed", ["delta"])
+    for d, m, g in zip(dl, mean, gain):
+        ctx.log(f"{spec.name}: delta {d:g}: rings held at their mean: threshold {m:.1f} "
+                f"rad/s; the excitation adds up to {g:.1f} rad/s to it")
 
 
 run_continuation.supports_resume = True

@@ -130,9 +130,12 @@ def mesh_size(args, wex) -> int:
     return max(12, int(np.ceil(2.0 * float(args.get("max_frequency", 2500.0)) / wex)))
 
 
-def _amplitude_ramp(prob, guess, params, period, ntst, ncol, steps=(0.25, 0.5, 0.75, 1.0)):
+def _amplitude_ramp(prob, guess, params, period, ntst, ncol,
+                    steps=tuple(np.linspace(0.1, 1.0, 10))):
     """The orbit at ``params["delta"]`` reached through smaller amplitudes, each orbit the
-    guess of the next (nonlinear model: large ring amplitudes from the equilibrium)."""
+    guess of the next (nonlinear model: large ring amplitudes from the equilibrium; in
+    steps of a tenth: quarters missed the orbit of the thesis rotor at dh/c = 0.2,
+    Omega_ex = 690 rad/s, 1800 rad/s, which tenths reach)."""
     delta, tau, orbit = params["delta"], None, None
     for f in steps:
         orbit = solve_orbit(prob, guess, dict(params, delta=f * delta), period=period,
