@@ -15,7 +15,7 @@
 #    (delta 0.2 in both). The nonlinear model loses stability far below the linear
 #    approach (about 2.1e3 against 13.3e3 rad/s): the linear approach takes the
 #    coefficients at synchronous whirl, the nonlinear model has the film's own dynamics.
-# Run:  gfb run cases/thesis_stability_fig433.yaml --out out/ --jobs 2   (about 15 min)
+# Run:  gfb run cases/thesis_stability_fig433.yaml --out out/ --jobs 2   (about 9 min)
 #       (--resume continues an interrupted run where it stopped)
 name: thesis_stability_fig433
 rotor:

@@ -95,7 +95,8 @@ def plot_stability_map(group, out_dir) -> list:
                 ax.axvline(f, color="tab:green", ls="-.", lw=0.8, label="anti-resonance")
         if np.isfinite(base) and np.any(np.isfinite(th[i])):
             gain = max(float(np.nanmax(th[i])) - base, 50.0)
-            ax.set_ylim(base - 4 * gain, base + 1.8 * gain)   # the anti-resonance peak
+            low = max(base - 4 * gain, float(np.nanmin(th[i])) - 0.1 * gain)
+            ax.set_ylim(low, base + 1.2 * gain)   # the anti-resonance peak in view
         ax.set_title(f"delta = {d:g} (points below the frame: parametric resonance)"
                      if np.nanmin(th[i]) < base - 4 * max(np.nanmax(th[i]) - base, 50.0)
                      else f"delta = {d:g}", fontsize=9)
