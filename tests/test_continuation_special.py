@@ -107,3 +107,19 @@ def test_branch_point_of_a_forced_problem():
     np.testing.assert_allclose(np.sort(np.abs(br.multipliers[-1])),
                                np.sort([np.exp(-2 * np.pi), np.exp(2 * np.pi * br.parameter[-1])]),
                                rtol=1e-6)
+
+
+def test_secant_locate_stays_in_its_bracket():
+    """Regula falsi on phi(s) = s - 0.3 over (0, 1) is exact in one step; ends of the
+    same sign (a point detected by multiplier counts only) give None instead of an
+    extrapolation outside the step, without correcting any point."""
+    from gfb_casadi.continuation.bifurcation import secant_locate
+    calls = []
+
+    def value_at(s):
+        calls.append(s)
+        return s - 0.3, s
+    s, _ = secant_locate(value_at, 1.0, -0.3, 0.7)
+    assert s == pytest.approx(0.3, abs=1e-12)
+    calls.clear()
+    assert secant_locate(value_at, 1.0, 0.2, 0.7) is None and calls == []

@@ -108,6 +108,8 @@ def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-
         if j < 0:
             return float("nan")
         a, fa = p[j], f(p[j])
+        if j == k - 1 and abs(fa) < 1e-9:      # the last stable point is the located loss
+            return float(a)
         if np.isfinite(fa) and np.isfinite(fb) and fa * fb <= 0:
             break
     else:
@@ -116,7 +118,10 @@ def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-
         return float(b)
     if fa == 0.0:
         return float(a)
-    return float(brentq(f, a, b, xtol=xtol, rtol=1e-12))
+    try:
+        return float(brentq(f, a, b, xtol=xtol, rtol=1e-12))
+    except ValueError:          # an orbit not found inside (e.g. at a branch point)
+        return float("nan")
 
 
 def mesh_size(args, wex) -> int:

@@ -116,15 +116,22 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
 
     value_at(s) -> (phi, data) corrects the point at arclength s from the bracket's start
     and returns the test value and whatever describes the point (None if it failed).
-    Illinois variant of regula falsi. Returns (s, data) of the best point, or None.
+    Illinois variant of regula falsi, kept inside the bracket. Returns (s, data) of the
+    best point, or None -- also when phi does not change sign between the ends (the
+    point was detected by the multiplier counts only): regula falsi would extrapolate
+    outside the step (a Neimark-Sacker "located" 600 rad/s beyond its bracket was seen).
     """
     a, fa, b, fb = 0.0, phi_a, s_b, phi_b
+    if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
+        return None
     best = None
     side = 0
     for _ in range(max_iter):
         if not (np.isfinite(fa) and np.isfinite(fb)) or fa == fb:
             break
         s = b - fb * (b - a) / (fb - fa)
+        if not min(a, b) <= s <= max(a, b):
+            s = 0.5 * (a + b)
         phi, data = value_at(s)
         if data is None or not np.isfinite(phi):
             break
