@@ -7,6 +7,16 @@ model and (``--nonlinear``) of the ring-excited nonlinear model, with their stat
                                        [--nonlinear-case cases/thesis_stability_fig433.yaml]
 
 Each run writes to a temporary directory (code-generation cache warm after the first).
+
+Measured on the project's 2-core machine (quiet, OPENBLAS_NUM_THREADS=1):
+  Fig 4.3.1 map (88 branches, linear, 32 states): --jobs 1 84.9 s, --jobs 2 49.0 s
+    (423 s and 199 s before branches stopped at their first loss of stability)
+  linear excited model: 0.021 s per continuation step
+  nonlinear ring-excited model (cases/thesis_stability_fig433.yaml, 200 states, ntst 12,
+    ncol 4): 0.40 s per plain step (Floquet by the product), first orbit 29 s including
+    the one-off timing of SuperLU against the condensed LU; a step through a located
+    Neimark-Sacker point costs more (3.4 s averaged over a 220-state branch crossing
+    one); its 27-branch map takes 456 s with --jobs 2.
 """
 from __future__ import annotations
 
@@ -90,9 +100,10 @@ def main():
                     default=str(ROOT / "cases" / "thesis_stability_fig433.yaml"))
     args = ap.parse_args()
     if args.nonlinear:
-        spt, n, how = nonlinear_step_time(args.case)
-        print(f"nonlinear model: {n} states, {spt:.1f} s per continuation step "
-              f"(ntst 12, ncol 6, Floquet {how})")
+        spt, n, how, first, npt = nonlinear_step_time(args.nonlinear_case)
+        print(f"nonlinear ring-excited model: {n} states, {spt:.2f} s per continuation "
+              f"step (ntst 12, ncol 4, Floquet {how}, {npt} points; first orbit "
+              f"{first:.1f} s incl. the one-off linear-solver timing)", flush=True)
     case = load_case(args.case)
     spt, n_state, n_point = step_time(args.case)
     print(f"linear excited model: {n_state} states, {spt:.3f} s per continuation step "
