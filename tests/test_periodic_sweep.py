@@ -59,3 +59,16 @@ def test_anti_resonance_of_a_parabolic_peak():
     assert r["width"] == pytest.approx(2 * np.sqrt(g0 / (2 * a)), rel=2e-3)
     assert r["band_low"] == pytest.approx(w0 - np.sqrt(g0 / a), abs=0.5)
     assert r["band_high"] == pytest.approx(w0 + np.sqrt(g0 / a), abs=0.5)
+
+
+def test_a_map_with_gaps_stands_but_not_without_its_unexcited_branch_or_a_delta():
+    import types
+    from gfb_casadi.analysis.periodic import _map_success
+    ctx, spec = types.SimpleNamespace(log=lambda s: None), types.SimpleNamespace(name="m")
+    attrs = {}
+    group = types.SimpleNamespace(attrs=attrs)
+    T, F = True, False
+    assert _map_success(ctx, spec, [T, T, F, T, T, T, F], 2, group)     # gaps only
+    assert attrs["failed_branches"] == 2
+    assert not _map_success(ctx, spec, [F, T, T, T, T, T, T], 2, group)  # no unexcited
+    assert not _map_success(ctx, spec, [T, T, T, T, F, F, F], 2, group)  # a delta empty

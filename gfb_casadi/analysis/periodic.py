@@ -266,7 +266,20 @@ def run_stability_map(ctx, spec, group) -> bool:
         ctx.log(f"{spec.name}: delta {d:g}: anti-resonance at {ar[i]['frequency']:.1f} "
                 f"rad/s, gain {ar[i]['gain']:.1f} rad/s, width {ar[i]['width']:.1f} rad/s "
                 f"(unexcited threshold {base:.1f} rad/s)")
-    return all(ok)
+    return _map_success(ctx, spec, ok, len(dl), group)
+
+
+def _map_success(ctx, spec, ok, n_delta, group) -> bool:
+    """A map stands when the unexcited branch and at least one branch per delta did:
+    the failed points stay NaN (kind "failed", reasons in ``failed/``) and are counted
+    in the attribute ``failed_branches``. ok: [unexcited, delta-major grid] bools."""
+    n_failed = int(len(ok) - np.sum(ok))
+    group.attrs["failed_branches"] = n_failed
+    per_delta = np.array(ok[1:], bool).reshape(n_delta, -1)
+    if n_failed:
+        ctx.log(f"{spec.name}: {n_failed} of {len(ok)} branches failed (NaN in the map, "
+                "reasons in failed/)")
+    return bool(ok[0]) and bool(np.all(per_delta.any(axis=1)))
 
 
 def _mean_ring(ctx, spec, opts, data, wex, dl, T, group):
