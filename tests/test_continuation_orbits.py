@@ -146,6 +146,22 @@ def test_continuation_follows_sqrt_mu():
     assert np.all(np.diff(br.parameter) > 0) and br.stable.all()
 
 
+def test_equilibrium_hopf_detected_but_not_located_is_kept_at_the_next_point(monkeypatch):
+    """When location fails (secant_locate gives None, as it does for a bracket without
+    a sign change), the Hopf point detected by the eigenvalue count is still recorded,
+    at the first point past it, with its frequency, instead of being dropped."""
+    from gfb_casadi.continuation import bifurcation
+    monkeypatch.setattr(bifurcation, "secant_locate", lambda *a, **k: None)
+    prob = hopf_normal_form([0.4], mixed=True, name="eqhopf")
+    eq = continue_equilibrium(prob, np.zeros(3), {"mu": -0.5, "omega": 1.5}, "mu",
+                              ds=0.07, max_steps=40, bounds={"mu": (-1.0, 0.5)})
+    hopf = [sp for sp in eq.special_points if sp.kind == "hopf"]
+    assert len(hopf) == 1
+    k = hopf[0].index
+    assert eq.parameter[k] == hopf[0].parameter > 0 and eq.parameter[k - 1] < 0
+    assert abs(eq.hopf[k][0] - 1.5) < 1e-9
+
+
 def test_equilibrium_hopf_point_and_switch_to_orbits():
     prob = hopf_normal_form([0.4], mixed=True, name="eqhopf")
     eq = continue_equilibrium(prob, np.zeros(3), {"mu": -0.5, "omega": 1.5}, "mu",

@@ -256,12 +256,16 @@ def build_system(ctx, spec, unbalances=()) -> RotorBearingSystem:
                               name=name[:40])
 
 
-def threshold_speed(speeds, max_real) -> float:
+def threshold_speed(speeds, max_real, refine=None) -> float:
     """First speed (rad/s) where the largest real part crosses zero upwards (linear
-    interpolation between the bracketing speeds); NaN if none."""
+    interpolation between the bracketing speeds; with ``refine``, a callable speed ->
+    largest real part, Brent's method on it inside the bracket); NaN if none."""
     for k in range(1, len(speeds)):
         a, b = max_real[k - 1], max_real[k]
         if np.isfinite(a) and np.isfinite(b) and a < 0 <= b:
+            if refine is not None:
+                from scipy.optimize import brentq
+                return float(brentq(refine, speeds[k - 1], speeds[k], xtol=1e-3))
             return float(speeds[k - 1] + (speeds[k] - speeds[k - 1]) * (-a) / (b - a))
     return float("nan")
 

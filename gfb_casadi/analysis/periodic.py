@@ -39,6 +39,8 @@ stability_map only:
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from gfb_casadi.results import write_dataset
@@ -108,13 +110,14 @@ def _sweep(ctx, jobs, labels, on_done=None):
 # delta, excitation_frequency, success, threshold, threshold_kind, branch_index,
 # message) and the file flushed, so ``gfb run --resume`` reruns only the jobs that an
 # interrupted run did not finish.
+@dataclass
 class _Record:
     """threshold (rad/s), kind, branch_index (-1: none written), success, message."""
-
-    def __init__(self, threshold=np.nan, kind="failed", branch_index=-1, success=False,
-                 message=""):
-        self.threshold, self.kind, self.branch_index = threshold, kind, branch_index
-        self.success, self.message = success, message
+    threshold: float = np.nan
+    kind: str = "failed"
+    branch_index: int = -1
+    success: bool = False
+    message: str = ""
 
 
 def _prepare_resume(ctx, group) -> dict:

@@ -59,15 +59,16 @@ def threshold(parameter, stable, special_points, lo=None):
 def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
     """max |nontrivial Floquet multiplier| - 1 of the orbit at a fixed speed (nan if the
     orbit is not found). guess_orbit: (tau (n_time,), state (n_time, n_state)) of a
-    nearby orbit to start Newton from (else the static state at ``speed``)."""
-    guess, period = pm.initial_guess(model, speed, wex, form)
+    nearby orbit to start Newton from (else, or if that fails, the static state at
+    ``speed``, which for the nonlinear model costs an equilibrium solve)."""
     params = {"speed": speed, "excitation_frequency": wex, "delta": delta}
     orbit = None
     if guess_orbit is not None:
         tau, state = guess_orbit
-        orbit = solve_orbit(prob, state, params, period=period, ntst=ntst, ncol=ncol,
-                            tau=tau)
+        orbit = solve_orbit(prob, state, params, period=pm.orbit_period(model, wex),
+                            ntst=ntst, ncol=ncol, tau=tau)
     if orbit is None or not orbit.success:
+        guess, period = pm.initial_guess(model, speed, wex, form)
         orbit = first_orbit(prob, model, guess, params, period, ntst, ncol)
     if not orbit.success:
         return float("nan")
@@ -102,22 +103,14 @@ def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-
     def f(speed):
         return growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=start)
     b, fb = p[k], f(p[k])
-    if abs(fb) < 1e-9:              # the first unstable point is the located loss itself
-        return float(b)
-    for j in (k - 1, k - 2):
-        if j < 0:
-            return float("nan")
-        a, fa = p[j], f(p[j])
-        if j == k - 1 and abs(fa) < 1e-9:      # the last stable point is the located loss
-            return float(a)
-        if np.isfinite(fa) and np.isfinite(fb) and fa * fb <= 0:
-            break
-    else:
+    a, fa = p[k - 1], f(p[k - 1])
+    for x, fx in ((b, fb), (a, fa)):
+        if abs(fx) < 1e-9:              # the located loss itself (growth +-1e-12 there)
+            return float(x)
+    if not fa * fb <= 0 and k >= 2:        # no sign change (or nan): one point lower
+        a, fa = p[k - 2], f(p[k - 2])
+    if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
         return float("nan")
-    if fb == 0.0:
-        return float(b)
-    if fa == 0.0:
-        return float(a)
     try:
         return float(brentq(f, a, b, xtol=xtol, rtol=1e-12))
     except ValueError:          # an orbit not found inside (e.g. at a branch point)

@@ -83,40 +83,27 @@ def modes_at(data, speed, n_modes=8):
     return np.asarray(lin.damped_frequency), np.asarray(lin.log_decrement)
 
 
-def _rotor_growth(system, speed, params) -> float:
-    """Largest real part (1/s) of the rotor modes of the equilibrium at ``speed``."""
-    from gfb_casadi.analysis.equilibrium import linearise, solve_equilibrium
-    eq = solve_equilibrium(system, float(speed), params=params(speed))
-    if not eq.success:
-        return float("nan")
-    lam = linearise(system, eq).mode_eigenvalues
-    return float(np.max(lam.real)) if len(lam) else float("nan")
-
-
 def mean_ring_threshold(data, delta, speed_range, n_speeds=17) -> float:
     """Threshold speed (rad/s) of the nonlinear model with every ring held still at its
     mean deformation (the ``(1 + sin)`` of (2.3.4) at 1, no rate: a static lobing of
     the foil base, a preload): the first speed of ``speed_range`` where a rotor mode
-    of the static equilibrium has a positive real part (scan of ``n_speeds``, then
-    Brent). It separates the parametric effect of the ring from its mean one. nan if
-    stable over the range or no equilibrium."""
-    from scipy.optimize import brentq
+    of the static equilibrium has a positive real part (``n_speeds`` equilibria, then
+    Brent; ``equilibrium.threshold_speed``); the range's start when unstable there. It
+    separates the parametric effect of the ring from its mean one. nan if stable over
+    the range or no equilibrium."""
+    from gfb_casadi.analysis.equilibrium import linearise, solve_equilibrium, threshold_speed
     system = pm.build_model(data).system
-    params = lambda s: system.params(s, 0.0, 0.0, 1.0, 0.0, float(delta))  # noqa: E731
-    f = lambda s: _rotor_growth(system, s, params)                          # noqa: E731
-    lo, hi = (float(v) for v in speed_range)
-    speeds = np.linspace(lo, hi, n_speeds)
-    prev = f(speeds[0])
-    if np.isfinite(prev) and prev >= 0:
-        return lo                                  # unstable from the start of the range
-    for a, b in zip(speeds[:-1], speeds[1:]):
-        cur = f(b)
-        if not (np.isfinite(prev) and np.isfinite(cur)):
-            return float("nan")
-        if prev < 0 <= cur:
-            return float(brentq(f, a, b, xtol=1e-3))
-        prev = cur
-    return float("nan")
+
+    def growth(speed):                 # largest real part of the rotor modes, 1/s
+        eq = solve_equilibrium(system, float(speed),
+                               params=system.params(speed, 0.0, 0.0, 1.0, 0.0, float(delta)))
+        lam = linearise(system, eq).mode_eigenvalues if eq.success else []
+        return float(np.max(lam.real)) if len(lam) else float("nan")
+    speeds = np.linspace(*(float(v) for v in speed_range), n_speeds)
+    values = [growth(s) for s in speeds]
+    if np.isfinite(values[0]) and values[0] >= 0:
+        return float(speeds[0])
+    return threshold_speed(speeds, values, refine=growth)
 
 
 def campbell_comparison(ctx, opts, data, base, h5file=None) -> dict:

@@ -180,12 +180,17 @@ def problem(model, form="forced", name="linear_excited") -> OdeProblem:
     raise ValueError(f"form must be 'forced' or 'oscillator', got {form!r}")
 
 
+def orbit_period(model, excitation_frequency) -> float:
+    """2 pi / Omega_ex (Omega_ex in rad/s) in model time."""
+    return 2 * np.pi / (excitation_frequency * model.time_scale)
+
+
 def initial_guess(model, speed, excitation_frequency, form="forced",
                   n_time=20) -> tuple[np.ndarray, float]:
     """(guess (n_time, n_state), period in model time): the static deflection, plus the
     oscillator's circle (sin, cos) in the oscillator form."""
     y0 = model.static_state(speed)
-    period = 2 * np.pi / (excitation_frequency * model.time_scale)
+    period = orbit_period(model, excitation_frequency)
     guess = np.repeat(y0[None], n_time, axis=0)
     if form == "oscillator":
         ph = np.linspace(0, 2 * np.pi, n_time, endpoint=False)

@@ -413,10 +413,6 @@ class Collocation:
         new[0], new[-1] = 0.0, 1.0
         return new
 
-    def resample(self, Y: np.ndarray, other: "Collocation") -> np.ndarray:
-        """Y on this mesh -> basis values (N' m', n) on ``other``'s mesh."""
-        return self.evaluate(Y, other.tau_basis)
-
 
 class Linearization(dict):
     """``Collocation.linearize``'s result: a dict whose "A" (df/dy in the block

@@ -182,6 +182,7 @@ def continue_equilibrium(problem, y0, params, free, ds=0.01, max_steps=100, boun
             continue
         t_new = sysm.tangent(zc, t)
         lam_b, _ = sysm.eig(zc)
+        missed = []
         if locate:
             found = []
             if t[-1] * t_new[-1] < 0:
@@ -199,7 +200,12 @@ def continue_equilibrium(problem, y0, params, free, ds=0.01, max_steps=100, boun
                                          val(zc, t_new, lam_b), tol=1e-10)
                 if best is not None:
                     add(best[1], kind)
-        lam_a = add(zc)
+                else:                   # detected, not located: recorded at the point
+                    missed.append(kind)
+        lam_a = add(zc, missed[0] if missed else None)
+        for kind in missed[1:]:
+            br.special_points.append(SpecialPoint(kind, len(br.parameter) - 1,
+                                                  float(zc[-1]), np.nan, lam_a))
         if progress:
             progress(f"equilibrium {len(br.parameter) - 1}: {free} = {zc[-1]:.8g}, "
                      f"newton {it}")
