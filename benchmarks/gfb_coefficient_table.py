@@ -12,7 +12,7 @@ import argparse
 import numpy as np
 
 from gfb_casadi.analysis.coefficients import coefficient_table
-from gfb_casadi.models.foil_bearing import FoilBearing
+from gfb_casadi.models.bearings.foil.static import FoilBearing
 
 
 def main():

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from gfb_casadi.models.foil_bearing import FoilBearing
+from gfb_casadi.models.bearings.foil.static import FoilBearing
 
 
 def run(alpha, lam, n_theta, n_z, scheme):

@@ -47,8 +47,8 @@ def run_map(case, only, jobs):
 
 def step_time(case_path):
     """Seconds per continuation step (mean over one branch) of the linear model."""
-    from gfb_casadi.analysis import periodic_model as pm
-    from gfb_casadi.analysis.periodic_branch import branch_job
+    from gfb_casadi.analysis.periodic import model as pm
+    from gfb_casadi.analysis.periodic.branch import branch_job
     from gfb_casadi.run import RunContext
     ctx = RunContext(load_case(case_path), tempfile.gettempdir(), quiet=True)
     data = pm.model_data(ctx, {"speed_range": [6000.0, 16000.0]})
@@ -69,8 +69,8 @@ def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
     period 2 pi / Omega_ex), ntst 12, ncol 4, Floquet multipliers included, after the
     first orbit (whose time, with the one-off timing of the two linear solvers, is
     returned apart). Returns (s/step, n_state, Floquet method, first-orbit s, points)."""
-    from gfb_casadi.analysis import periodic_model as pm
-    from gfb_casadi.analysis.periodic_branch import first_orbit
+    from gfb_casadi.analysis.periodic import model as pm
+    from gfb_casadi.analysis.periodic.branch import first_orbit
     from gfb_casadi.continuation import continue_periodic
     from gfb_casadi.run import RunContext
     ctx = RunContext(load_case(case_path), tempfile.gettempdir(), quiet=True)

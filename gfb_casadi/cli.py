@@ -110,7 +110,7 @@ def _result_path(path: str) -> Path:
 
 
 def _info(args) -> int:
-    from gfb_casadi import results
+    from gfb_casadi.io import results
     print(results.summary(_result_path(args.result)))
     return EXIT_OK
 
@@ -128,9 +128,9 @@ def _export(args) -> int:
     from gfb_casadi.case import load_case
     case = load_case(args.case)
     try:
-        from gfb_casadi.export import ExportError, export_case
+        from gfb_casadi.io.export import ExportError, export_case
     except ModuleNotFoundError as err:
-        if err.name and "gfb_casadi.export".startswith(err.name):
+        if err.name and "gfb_casadi.io.export".startswith(err.name):
             return _error(f"{args.case}: gfb export is not implemented in this version")
         raise
     say = None if args.quiet else (lambda msg: print(f"[{case.name}] {msg}",

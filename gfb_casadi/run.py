@@ -6,7 +6,7 @@ the PNG plots beside it. Each analysis ``type`` maps to a runner ``module:functi
 
     run_<type>(ctx: RunContext, spec, group: h5py.Group) -> bool   # True = success
 
-Runners write datasets with :func:`gfb_casadi.results.write_dataset` and report
+Runners write datasets with :func:`gfb_casadi.io.results.write_dataset` and report
 non-convergence by returning False; an exception in a runner marks that analysis failed
 and the run goes on with the next one.
 """
@@ -25,15 +25,15 @@ import numpy as np
 from gfb_casadi.case import Case, CaseError
 
 RUNNERS = {
-    "modal": "gfb_casadi.analysis.rotor_runs:run_modal",
-    "campbell": "gfb_casadi.analysis.rotor_runs:run_campbell",
-    "unbalance": "gfb_casadi.analysis.rotor_runs:run_unbalance",
+    "modal": "gfb_casadi.analysis.rotordynamics:run_modal",
+    "campbell": "gfb_casadi.analysis.rotordynamics:run_campbell",
+    "unbalance": "gfb_casadi.analysis.rotordynamics:run_unbalance",
     "coefficients": "gfb_casadi.analysis.coefficients:run_coefficients",
     "coefficients_excited": "gfb_casadi.analysis.coefficients:run_coefficients_excited",
     "equilibrium": "gfb_casadi.analysis.equilibrium:run_equilibrium",
     "transient": "gfb_casadi.analysis.transient:run_transient",
-    "continuation": "gfb_casadi.analysis.periodic:run_continuation",
-    "stability_map": "gfb_casadi.analysis.periodic:run_stability_map",
+    "continuation": "gfb_casadi.analysis.periodic.runner:run_continuation",
+    "stability_map": "gfb_casadi.analysis.periodic.runner:run_stability_map",
 }
 
 
@@ -191,7 +191,7 @@ class RunContext:
         if red is None:
             return None
         if self._reduced is None:
-            from gfb_casadi.models import reduction
+            from gfb_casadi.models.rotor import reduction
             self._reduced = reduction.reduce(self.rotor(), red.method, self.master_nodes(),
                                              red.modes)
         return self._reduced
@@ -244,7 +244,7 @@ def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
     Raises CaseError (before any file is written) for an unknown ``--only`` name or an
     analysis type this version does not implement.
     """
-    from gfb_casadi import results
+    from gfb_casadi.io import results
     selected = select_analyses(case, only)
     index = {a.name: i for i, a in enumerate(case.analyses)}
     runners = {a.name: resolve_runner(a.type, f"analyses[{index[a.name]}].type")
@@ -270,7 +270,7 @@ def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
 def _check_resumable(path: Path, case: Case) -> None:
     import h5py
 
-    from gfb_casadi import results
+    from gfb_casadi.io import results
     try:
         with h5py.File(path, "r") as f:
             same = f.attrs.get("model_hash") == results.model_hash(case.text)
@@ -283,7 +283,7 @@ def _check_resumable(path: Path, case: Case) -> None:
 
 def _run_one(ctx: RunContext, f, spec, runner, plots: bool) -> AnalysisOutcome:
     """Run one analysis into its group, record success, elapsed time, message; plot."""
-    from gfb_casadi import results
+    from gfb_casadi.io import results
     if ctx.resume and spec.name in f and bool(f[spec.name].attrs.get("success", False)):
         ctx.log(f"{spec.name}: already done, skipped (--resume)")
         return AnalysisOutcome(spec.name, spec.type, True, 0.0, "already done")

@@ -3,8 +3,8 @@ import dataclasses
 import re
 from pathlib import Path
 
-from gfb_casadi import case_spec
-from gfb_casadi.case_spec import ANALYSIS_OPTIONS
+from gfb_casadi.case import specs as case_spec
+from gfb_casadi.case.specs import ANALYSIS_OPTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()

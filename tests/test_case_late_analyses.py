@@ -13,7 +13,7 @@ import yaml
 
 from gfb_casadi import cli
 from gfb_casadi.case import CaseError, load_case, parse_case
-from gfb_casadi.case_spec import ANALYSIS_OPTIONS
+from gfb_casadi.case.specs import ANALYSIS_OPTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = sorted((ROOT / "cases").glob("*.yaml"))

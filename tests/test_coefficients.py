@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from gfb_casadi.analysis import coefficients as co
-from gfb_casadi.case_spec import FoilModelOptions
-from gfb_casadi.models.foil_bearing import FoilBearing
+from gfb_casadi.case.specs import FoilModelOptions
+from gfb_casadi.models.bearings.foil.static import FoilBearing
 
 R, L, C, CHI, P0 = 0.015, 0.03, 31.06e-6, np.pi / 2, 1e5
 

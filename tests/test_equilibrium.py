@@ -5,8 +5,8 @@ import pytest
 from gfb_casadi.analysis import modal
 from gfb_casadi.analysis.equilibrium import (foil_coefficients, initial_guess, linearise,
                                              solve_equilibrium)
-from gfb_casadi.models import reduction
-from gfb_casadi.models.gfb_transient import TransientGFB
+from gfb_casadi.models.rotor import reduction
+from gfb_casadi.models.bearings.foil.transient import TransientGFB
 from gfb_casadi.models.rotor import Disk, Material, ShaftSection, assemble_rotor, constant_bearing
 from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem
 
@@ -89,7 +89,7 @@ def test_eigenvalues_agree_with_modal_analysis_on_linear_approach_coefficients()
     """Same check with the coefficients of the linear approach (models/foil_bearing.py,
     axial-mean foil, the same model as the 2-D transient bearing used here), computed at
     each bearing's load from the equilibrium and at the whirl ratio of each mode."""
-    from gfb_casadi.models.foil_bearing import FoilBearing as LinearApproach
+    from gfb_casadi.models.bearings.foil.static import FoilBearing as LinearApproach
     secs = [ShaftSection(0.115, 0.03, 0, 2, AL), ShaftSection(0.185, 0.03, 0, 3, AL),
             ShaftSection(0.185, 0.03, 0, 3, AL), ShaftSection(0.115, 0.03, 0, 2, AL)]
     rot = assemble_rotor(secs, [Disk(5, 1.4, 1.75e-3, 1.38e-3)], 0.0, 1e-5)

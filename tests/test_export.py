@@ -21,7 +21,7 @@ import pytest
 from gfb_casadi import cli
 from gfb_casadi.analysis.equilibrium import build_system, initial_guess
 from gfb_casadi.case import load_case, parse_case
-from gfb_casadi.export import PARAM_NAMES, ExportError, export_case
+from gfb_casadi.io.export import PARAM_NAMES, ExportError, export_case
 from gfb_casadi.run import RunContext
 
 ROOT = Path(__file__).resolve().parents[1]

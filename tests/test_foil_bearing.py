@@ -1,4 +1,4 @@
-"""Foil bearing linear model (gfb_casadi.models.foil_bearing) against derived results.
+"""Foil bearing linear model (gfb_casadi.models.bearings.foil.static) against derived results.
 
 Bearing of thesis Table 4.1.1 (R = 15 mm, L = 30 mm, c = 31.06 um, chi = pi/2) on coarse
 meshes to keep the tests fast.
@@ -6,7 +6,7 @@ meshes to keep the tests fast.
 import numpy as np
 import pytest
 
-from gfb_casadi.models.foil_bearing import FoilBearing
+from gfb_casadi.models.bearings.foil.static import FoilBearing
 
 R, L, C, CHI = 0.015, 0.03, 31.06e-6, np.pi / 2
 

@@ -5,7 +5,7 @@ import casadi as ca
 import pytest
 from scipy.integrate import solve_ivp
 
-from gfb_casadi.models.gfb_transient import (TransientGFB, axial_shape, axial_shape_integrals,
+from gfb_casadi.models.bearings.foil.transient import (TransientGFB, axial_shape, axial_shape_integrals,
                                              smooth_max)
 
 BASE = dict(radius=0.015, length=0.03, clearance=31.06e-6, foil_start_angle=np.pi / 2,

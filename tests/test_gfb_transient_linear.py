@@ -8,8 +8,8 @@ import casadi as ca
 import pytest
 from scipy.integrate import solve_ivp
 
-from gfb_casadi.models.foil_bearing import FoilBearing
-from gfb_casadi.models.gfb_transient import TransientGFB
+from gfb_casadi.models.bearings.foil.static import FoilBearing
+from gfb_casadi.models.bearings.foil.transient import TransientGFB
 
 GEOM = dict(radius=0.015, length=0.03, clearance=31.06e-6, foil_start_angle=np.pi / 2,
             ambient_pressure=1e5, viscosity=1.8e-5, loss_factor=0.1)

@@ -13,8 +13,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from gfb_casadi.models.gfb_transient import TransientGFB
-from gfb_casadi.models.ring import Ring, ring_displacement
+from gfb_casadi.models.bearings.foil.transient import TransientGFB
+from gfb_casadi.models.bearings.foil.ring import Ring, ring_displacement
 from gfb_casadi.models.system import FoilBearing, RotorBearingSystem
 
 N = 16
@@ -302,7 +302,7 @@ def test_nonlinear_continuation_runs_from_a_case(tmp_path):
     """model: nonlinear end to end on a 3-node shaft on two coarse ringed GFBs: the
     branch is in rad/s with period 2 pi / Omega_ex, and a ring-less case is refused."""
     import h5py
-    from gfb_casadi.analysis import periodic
+    from gfb_casadi.analysis.periodic import runner as periodic
     from gfb_casadi.case import parse_case
     from gfb_casadi.run import RunContext
     case = parse_case(TINY_CASE)
@@ -334,7 +334,7 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
     their mean deformation when that deformation is zero."""
     import h5py
     from scipy.optimize import brentq
-    from gfb_casadi.analysis import periodic, periodic_model as pm
+    from gfb_casadi.analysis.periodic import model as pm, runner as periodic
     from gfb_casadi.analysis.equilibrium import linearise, solve_equilibrium
     from gfb_casadi.case import parse_case
     from gfb_casadi.run import RunContext

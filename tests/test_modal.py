@@ -4,7 +4,7 @@ import pytest
 
 from gfb_casadi.models.rotor import (BearingCoefficients, Disk, Material, ShaftSection,
                                      X, Y, assemble_rotor, constant_bearing, system_matrices)
-from gfb_casadi.models import reduction
+from gfb_casadi.models.rotor import reduction
 from gfb_casadi.analysis import modal
 
 LIGHT = Material(2.11e11, 1e30, 1e-4)       # (nearly) massless, shear-rigid shaft

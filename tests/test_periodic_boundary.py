@@ -4,8 +4,8 @@ the point-mass rotor with cross-coupled, parametrically excited bearing coeffici
 import numpy as np
 import pytest
 
-from gfb_casadi.analysis import periodic_model as pm
-from gfb_casadi.analysis.periodic_ns2 import trace_boundary
+from gfb_casadi.analysis.periodic import model as pm
+from gfb_casadi.analysis.periodic.boundary import trace_boundary
 
 from test_periodic_linear_excited import direct_radius, job, point_mass_data
 

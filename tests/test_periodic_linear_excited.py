@@ -19,8 +19,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from gfb_casadi.analysis import periodic_model as pm
-from gfb_casadi.analysis.periodic_branch import branch_job
+from gfb_casadi.analysis.periodic import model as pm
+from gfb_casadi.analysis.periodic.branch import branch_job
 from gfb_casadi.models.linear_excited import (CoefficientTable, ExcitedBearing,
                                               LinearExcitedRotor)
 

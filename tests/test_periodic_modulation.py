@@ -5,7 +5,7 @@ import casadi as ca
 import h5py
 import numpy as np
 
-from gfb_casadi.analysis import periodic_model as pm
+from gfb_casadi.analysis.periodic import model as pm
 from gfb_casadi.models.excitation import CoefficientModulation
 from gfb_casadi.models.linear_excited import CoefficientTable, ExcitedBearing, LinearExcitedRotor
 

@@ -6,7 +6,7 @@ import types
 import h5py
 import numpy as np
 
-from gfb_casadi.analysis import periodic, periodic_branch
+from gfb_casadi.analysis.periodic import branch as periodic_branch, runner as periodic
 
 from test_periodic_linear_excited import point_mass_data
 

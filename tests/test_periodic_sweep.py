@@ -3,9 +3,9 @@ and as the serial run; the anti-resonance peak finder against a closed-form peak
 import numpy as np
 import pytest
 
-from gfb_casadi.analysis.periodic_branch import branch_job
-from gfb_casadi.analysis.periodic_map import anti_resonance
-from gfb_casadi.sweep import make_executor, run_sweep
+from gfb_casadi.analysis.periodic.branch import branch_job
+from gfb_casadi.analysis.periodic.map import anti_resonance
+from gfb_casadi.analysis.sweep import make_executor, run_sweep
 
 from test_periodic_linear_excited import point_mass_data
 
@@ -63,7 +63,7 @@ def test_anti_resonance_of_a_parabolic_peak():
 
 def test_a_map_with_gaps_stands_but_not_without_its_unexcited_branch_or_a_delta():
     import types
-    from gfb_casadi.analysis.periodic import _map_success
+    from gfb_casadi.analysis.periodic.runner import _map_success
     ctx, spec = types.SimpleNamespace(log=lambda s: None), types.SimpleNamespace(name="m")
     attrs = {}
     group = types.SimpleNamespace(attrs=attrs)

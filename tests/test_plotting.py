@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from gfb_casadi import plotting
-from gfb_casadi.results import analysis_group, write_dataset
+from gfb_casadi.plotting import common, periodic, rotor
+from gfb_casadi.io.results import analysis_group, write_dataset
 
 
 @pytest.fixture
@@ -31,8 +32,8 @@ def campbell_file(tmp_path):
 
 def test_campbell_figure_content(campbell_file, tmp_path, monkeypatch):
     figs = []
-    monkeypatch.setattr(plotting, "_save", lambda fig, group, out_dir, kind:
-                        figs.append((kind, fig)) or plotting.plot_path(group, out_dir, kind))
+    monkeypatch.setattr(rotor, "save", lambda fig, group, out_dir, kind:
+                        figs.append((kind, fig)) or common.plot_path(group, out_dir, kind))
     with h5py.File(campbell_file, "r") as f:
         paths = plotting.plot_group(f["camp"], tmp_path)
         assert plotting.plot_group(f["other"], tmp_path) == []
@@ -61,8 +62,8 @@ def test_files_written_beside_result_by_default(campbell_file):
 
 def test_bode_amplitude_in_micrometres(tmp_path, monkeypatch):
     figs = []
-    monkeypatch.setattr(plotting, "_save", lambda fig, group, out_dir, kind:
-                        figs.append(fig) or plotting.plot_path(group, out_dir, kind))
+    monkeypatch.setattr(rotor, "save", lambda fig, group, out_dir, kind:
+                        figs.append(fig) or common.plot_path(group, out_dir, kind))
     with h5py.File(tmp_path / "c.h5", "w") as f:
         g = analysis_group(f, "u", "unbalance")
         write_dataset(g, "speed", [1.0, 2.0], "rad/s", "s", dims=["speed"])
@@ -79,10 +80,10 @@ def test_bode_amplitude_in_micrometres(tmp_path, monkeypatch):
 
 def test_coefficient_types_dispatch_to_their_module(tmp_path, monkeypatch):
     seen = []
-    fake = types.ModuleType("gfb_casadi.plotting_coefficients")
+    fake = types.ModuleType("gfb_casadi.plotting.bearings")
     fake.plot_coefficients = lambda group, out_dir: seen.append(("c", group.name)) or ["a"]
     fake.plot_coefficients_excited = lambda group, out_dir: seen.append(("e", group.name))
-    monkeypatch.setitem(sys.modules, "gfb_casadi.plotting_coefficients", fake)
+    monkeypatch.setitem(sys.modules, "gfb_casadi.plotting.bearings", fake)
     with h5py.File(tmp_path / "c.h5", "w") as f:
         assert plotting.plot_group(analysis_group(f, "k", "coefficients"), tmp_path) == ["a"]
         assert plotting.plot_group(analysis_group(f, "e", "coefficients_excited"),
@@ -102,8 +103,8 @@ def _map_group(f, name, model, deltas, wex, th, base):
 
 def test_stability_map_compare_normalises_both_maps(tmp_path, monkeypatch):
     figs = []
-    monkeypatch.setattr(plotting, "_save", lambda fig, group, out_dir, kind:
-                        figs.append((kind, fig)) or plotting.plot_path(group, out_dir, kind))
+    monkeypatch.setattr(periodic, "save", lambda fig, group, out_dir, kind:
+                        figs.append((kind, fig)) or common.plot_path(group, out_dir, kind))
     wex = np.array([100.0, 200.0, 300.0])
     with h5py.File(tmp_path / "m.h5", "w") as f:
         _map_group(f, "lin", "linear", [0.2, 0.4], wex,

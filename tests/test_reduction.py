@@ -5,7 +5,7 @@ import scipy.linalg
 
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_rotor,
                                      bearing_matrices, constant_bearing, dofs)
-from gfb_casadi.models import reduction
+from gfb_casadi.models.rotor import reduction
 
 STEEL = Material(youngs_modulus=2.11e11, shear_modulus=8.12e10, density=7810.0)
 

@@ -3,7 +3,7 @@ import h5py
 import numpy as np
 import pytest
 
-from gfb_casadi import results
+from gfb_casadi.io import results
 
 
 def test_open_results_root_attributes_and_append(tmp_path):

@@ -1,4 +1,4 @@
-"""Reynolds operators (gfb_casadi.models.reynolds) against exact derivatives.
+"""Reynolds operators (gfb_casadi.models.bearings.foil.reynolds) against exact derivatives.
 
 Manufactured fields (no solve): p = 1 + 0.3 sin(theta) cos(pi z), h = 1 + 0.4 cos(theta) on
 theta in [0, 2 pi], z in [-1/2, 1/2] (p = 1 on the boundary). The continuous operator
@@ -10,7 +10,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from gfb_casadi.models.reynolds import ReynoldsGrid, smooth_max, smooth_max_slope
+from gfb_casadi.models.bearings.foil.reynolds import ReynoldsGrid, smooth_max, smooth_max_slope
 
 A, LAM = 0.25, 3.0
 

@@ -1,9 +1,9 @@
-"""Deformable ring (gfb_casadi.models.ring) and the excited static problem."""
+"""Deformable ring (gfb_casadi.models.bearings.foil.ring) and the excited static problem."""
 import numpy as np
 import pytest
 
-from gfb_casadi.models.foil_bearing import FoilBearing
-from gfb_casadi.models.ring import Ring, excited_coefficients, first_harmonic
+from gfb_casadi.models.bearings.foil.static import FoilBearing
+from gfb_casadi.models.bearings.foil.ring import Ring, excited_coefficients, first_harmonic
 
 R, L, C, CHI = 0.015, 0.03, 31.06e-6, np.pi / 2
 

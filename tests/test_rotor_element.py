@@ -10,7 +10,8 @@ import pytest
 
 from gfb_casadi.models.rotor import (PHI_X, PHI_Y, X, Y, Disk, Material, ShaftSection,
                                      assemble_rotor, cowper_shear_factor, disk_from_geometry,
-                                     element_matrices, element_properties)
+                                     element_matrices)
+from gfb_casadi.models.rotor.element import element_properties
 
 STEEL = Material(youngs_modulus=2.11e11, shear_modulus=8.12e10, density=7810.0)
 # planar DOFs of each bending plane inside the 8x8 element, and the sign that maps the

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from gfb_casadi.case import load_case
-from gfb_casadi.models import reduction
+from gfb_casadi.models.rotor import reduction
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_rotor,
                                      constant_bearing)
 

@@ -11,7 +11,7 @@ import pytest
 from gfb_casadi import cli, run
 from gfb_casadi.case import load_case, parse_case
 from gfb_casadi.analysis import modal
-from gfb_casadi.models import reduction
+from gfb_casadi.models.rotor import reduction
 
 QUICKSTART = Path(__file__).resolve().parents[1] / "cases" / "quickstart.yaml"
 

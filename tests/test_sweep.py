@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from gfb_casadi.sweep import make_executor, run_sweep
+from gfb_casadi.analysis.sweep import make_executor, run_sweep
 
 
 def mathieu_spectral_radius(args):

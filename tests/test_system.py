@@ -6,8 +6,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from gfb_casadi.analysis import modal
-from gfb_casadi.models import reduction
-from gfb_casadi.models.gfb_transient import TransientGFB
+from gfb_casadi.models.rotor import reduction
+from gfb_casadi.models.bearings.foil.transient import TransientGFB
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_rotor,
                                      constant_bearing)
 from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem, Unbalance

@@ -7,8 +7,8 @@ from gfb_casadi.analysis import modal
 from gfb_casadi.analysis.equilibrium import foil_coefficients, solve_equilibrium
 from gfb_casadi.analysis.transient import (constant_speed, envelope, integrate, node_displacements,
                                            revolution_times, run_up)
-from gfb_casadi.models import reduction
-from gfb_casadi.models.gfb_transient import TransientGFB
+from gfb_casadi.models.rotor import reduction
+from gfb_casadi.models.bearings.foil.transient import TransientGFB
 from gfb_casadi.models.rotor import Disk, Material, ShaftSection, assemble_rotor, constant_bearing
 from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem, Unbalance
 

@@ -18,9 +18,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from gfb_casadi.models.foil_bearing import FoilBearing
-from gfb_casadi.models.ring import Ring, excited_coefficients
-from gfb_casadi.results import write_dataset
+from gfb_casadi.models.bearings.foil.static import FoilBearing
+from gfb_casadi.models.bearings.foil.ring import Ring, excited_coefficients
+from gfb_casadi.io.results import write_dataset
 
 AXES = "rotor x (horizontal), y (vertical, up); [i, j] = force i per motion j"
 NORM_K = "K c / (p0 R^2)"

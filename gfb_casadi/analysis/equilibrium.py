@@ -34,7 +34,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from gfb_casadi.models.gfb_transient import TransientGFB
+from gfb_casadi.models.bearings.foil.transient import TransientGFB
 from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem, Unbalance
 
 
@@ -273,7 +273,7 @@ def threshold_speed(speeds, max_real, refine=None) -> float:
 def _linear_modes(ctx, group, speeds, n_modes):
     """Modal analysis of the full and the reduced rotor on the bearings' linear coefficients."""
     from gfb_casadi.analysis import modal
-    from gfb_casadi.results import write_dataset
+    from gfb_casadi.io.results import write_dataset
     try:
         bearings = ctx.bearing_coefficients(speeds)
     except Exception as err:                     # the linear layer may fail or be missing
@@ -295,59 +295,9 @@ def _linear_modes(ctx, group, speeds, n_modes):
                       "rotor on the linear coefficients", dims=["speed", "mode"])
 
 
-def plot_equilibrium(group, out_dir) -> list:
-    """Fig 4.1.4c: log decrement vs damped natural frequency of the modes at each speed
-    (up to 3 speeds); more speeds: log decrement vs speed with the onset of instability."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from pathlib import Path
-    name, case = group.name.strip("/"), Path(group.file.filename).stem
-    paths = []
-    speeds = group["speed"][()]
-    if len(speeds) > 3:                              # log decrement vs speed, one line a mode
-        fig, ax = plt.subplots(figsize=(6, 4))
-        ax.plot(speeds, group["log_decrement"][()], "o-", ms=3)
-        ax.axhline(0.0, color="0.5", lw=0.8)
-        thr = group.attrs.get("threshold_speed", np.nan)
-        if np.isfinite(thr):
-            ax.axvline(thr, color="r", ls="--", lw=1, label=f"onset of instability {thr:.4g} rad/s")
-            ax.legend(fontsize=8)
-        ax.set_xlabel("speed [rad/s]")
-        ax.set_ylabel("log decrement of the rotor modes [-]")
-        ax.set_title(f"{case}/{name}: linearised nonlinear model")
-        ax.grid(alpha=0.3)
-        p = Path(out_dir) / f"{case}_{name}_stability.png"
-        fig.tight_layout()
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        return [p]
-    for k, w in enumerate(speeds):
-        fig, ax = plt.subplots(figsize=(6, 4))
-        ax.plot(group["damped_frequency"][k], group["log_decrement"][k], "ko",
-                label="nonlinear model, linearised")
-        for lab, mk in (("reduced", "bs"), ("full", "r^")):
-            if f"linear_{lab}_damped_frequency" in group:
-                ax.plot(group[f"linear_{lab}_damped_frequency"][k],
-                        group[f"linear_{lab}_log_decrement"][k], mk, mfc="none",
-                        label=f"linear coefficients, {lab} rotor")
-        ax.axhline(0.0, color="0.5", lw=0.8)
-        ax.set_xlabel("damped natural frequency [rad/s]")
-        ax.set_ylabel("log decrement [-]")
-        ax.set_title(f"{case}/{name}: modes at {w:g} rad/s")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        p = Path(out_dir) / f"{case}_{name}_modes_{w:g}.png"
-        fig.tight_layout()
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        paths.append(p)
-    return paths
-
-
 def run_equilibrium(ctx, spec, group) -> bool:
     """Runner of ``type: equilibrium`` (keys in the module docstring)."""
-    from gfb_casadi.results import write_dataset
+    from gfb_casadi.io.results import write_dataset
     speeds = np.asarray(_opt(spec, "speeds", []), float)
     if speeds.size == 0:
         raise ValueError(f"analysis {spec.name}: 'speeds' (rad/s) is required")

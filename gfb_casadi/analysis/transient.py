@@ -195,7 +195,7 @@ def _linear_responses(ctx, nodes, speeds, unb):
 
 def run_transient(ctx, spec, group) -> bool:
     """Runner of ``type: transient`` (keys in the module docstring)."""
-    from gfb_casadi.results import write_dataset
+    from gfb_casadi.io.results import write_dataset
     unb = unbalances_of(ctx, spec)
     system = build_system(ctx, spec, unbalances=unb)
     mode = _opt(spec, "mode", "run_up")
@@ -256,48 +256,3 @@ def run_transient(ctx, spec, group) -> bool:
     group.attrs["force_scale"] = system.force_scale
     group.attrs["unbalance_mass_eccentricity"] = [u.mass_eccentricity for u in unb]
     return bool(res.success and eq.success)
-
-
-def plot_transient(group, out_dir) -> list:
-    """Envelope vs speed (with the linear responses when present) and the last orbits."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from pathlib import Path
-    name = group.name.strip("/")
-    case = Path(group.file.filename).stem
-    nodes = group["output_node"][()]
-    paths = []
-    sp, amp = group["revolution_speed"][()], group["amplitude"][()]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
-    for a, ax in enumerate(axes):
-        ax.plot(sp, 1e6 * amp[:, 0, a], "k-", lw=1, label="nonlinear, reduced (time integration)")
-        for key, style, lab in (("linear_reduced_amplitude", "b--", "linear, reduced"),
-                                ("linear_full_amplitude", "r:", "linear, full")):
-            if key in group:
-                ax.plot(sp, 1e6 * group[key][()][:, 0, a], style, lw=1.2, label=lab)
-        ax.set_xlabel("speed [rad/s]")
-        ax.set_ylabel(f"{'xy'[a]} amplitude at node {nodes[0]} [µm]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"{case}/{name}: unbalance response")
-    fig.tight_layout()
-    p = Path(out_dir) / f"{case}_{name}_envelope.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    paths.append(p)
-    d = group["displacement"][()]
-    n_last = min(len(d), 4 * 32)
-    fig, ax = plt.subplots(figsize=(5, 5))
-    for k, n in enumerate(nodes):
-        ax.plot(1e6 * d[-n_last:, k, 0], 1e6 * d[-n_last:, k, 1], lw=0.8, label=f"node {n}")
-    ax.set_xlabel("x [µm]")
-    ax.set_ylabel("y [µm]")
-    ax.set_aspect("equal", "datalim")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{case}/{name}: last orbits")
-    p = Path(out_dir) / f"{case}_{name}_orbits.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    paths.append(p)
-    return paths

@@ -2,7 +2,7 @@
 
 The (reduced or full) rotor ``M q'' + (C + Omega G) q' + K q = F_static + F_unbalance + F_b``
 is coupled to any number of bearings: foil bearings (nonlinear transient model,
-:class:`gfb_casadi.models.gfb_transient.TransientGFB`, with internal pressure and foil
+:class:`gfb_casadi.models.bearings.foil.transient.TransientGFB`, with internal pressure and foil
 states) and linear bearings (``F_b = -K(Omega) x - C(Omega) x'``, constant or tabulated
 over speed).  A reduced rotor (``rotor.T``, (ndof_full, n)) is coupled through the rows of
 ``T`` at each bearing node: journal ``[x, y] = T_b q``, generalized force ``T_b^T F``.
@@ -47,7 +47,7 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
-from gfb_casadi.models.gfb_transient import TransientGFB
+from gfb_casadi.models.bearings.foil.transient import TransientGFB
 
 DOF_NAMES = ("x", "y", "phi_x", "phi_y")
 PARAM_NAMES = ("omega_bar", "accel_bar", "unbalance_factor", "load_factor")
@@ -79,7 +79,7 @@ class FoilBearing:
     """Foil bearing at full-model ``node`` with its transient model.
 
     Optional ring excitation (thesis 2.3.4-2.3.6, 2.5.6-2.5.7): ``ring``
-    (:class:`gfb_casadi.models.ring.Ring`) deformed by the vertical load
+    (:class:`gfb_casadi.models.bearings.foil.ring.Ring`) deformed by the vertical load
     ``F0 (1 + sin(Omega_ex t))``, given by ``dh_over_clearance`` (the factor dh/c of
     (2.3.4)) or by ``ring_force`` F0 (N). The system's ``excitation_amplitude_factor``
     multiplies dh; the ring moves the foil base of the transient model."""

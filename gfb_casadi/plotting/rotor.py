@@ -1,88 +1,18 @@
-"""matplotlib figures from result files: PNGs named ``<case>_<analysis>_<kind>.png``.
-
-``plot_group(group, out_dir)`` dispatches on the group's ``type`` attribute through
-``PLOTTERS`` (``module:function``, imported lazily; each plotter takes ``(group,
-out_dir)`` and returns the paths it wrote; a type whose plotter is not in this version
-gets no plots); ``plot_file(path, out_dir)`` does every group
-of a file (``gfb plot``). The case name is the result file's stem (``<case>.h5``).
-"""
+"""Figures of the rotor analyses: mode shapes, Campbell diagram, stability (log
+decrement vs speed) and the unbalance Bode plot."""
 from __future__ import annotations
-
-import importlib
-from pathlib import Path
 
 import h5py
 import numpy as np
 
-PLOTTERS = {
-    "modal": "gfb_casadi.plotting:plot_modal",
-    "campbell": "gfb_casadi.plotting:plot_campbell",
-    "unbalance": "gfb_casadi.plotting:plot_unbalance",
-    "coefficients": "gfb_casadi.plotting_coefficients:plot_coefficients",
-    "coefficients_excited": "gfb_casadi.plotting_coefficients:plot_coefficients_excited",
-    "equilibrium": "gfb_casadi.analysis.equilibrium:plot_equilibrium",
-    "transient": "gfb_casadi.analysis.transient:plot_transient",
-    "continuation": "gfb_casadi.plotting_periodic:plot_continuation",
-    "stability_map": "gfb_casadi.plotting_periodic:plot_stability_map",
-}
+from .common import pyplot, save
 
 WHIRL_MARKERS = {1: ("^", "forward whirl"), -1: ("v", "backward whirl"),
                  0: ("o", "whirl undetermined")}
 
 
-def _pyplot():
-    import matplotlib
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "cairo"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def plot_path(group: h5py.Group, out_dir, kind: str) -> Path:
-    """``<out_dir>/<case>_<analysis>_<kind>.png`` for an analysis group."""
-    case = Path(group.file.filename).stem
-    return Path(out_dir) / f"{case}_{group.name.strip('/').split('/')[0]}_{kind}.png"
-
-
-def _save(fig, group, out_dir, kind) -> Path:
-    path = plot_path(group, out_dir, kind)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    _pyplot().close(fig)
-    return path
-
-
-def plot_group(group: h5py.Group, out_dir) -> list:
-    """Write the plots of one analysis group; [] for a type without plots."""
-    target = PLOTTERS.get(str(group.attrs.get("type", "")))
-    if target is None:
-        return []
-    module_name, func_name = target.split(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as err:
-        if err.name is not None and module_name.startswith(err.name):
-            return []          # that plotting module is not in this version yet
-        raise
-    plotter = getattr(module, func_name, None)
-    return [] if plotter is None else list(plotter(group, out_dir) or [])
-
-
-def plot_file(path, out_dir=None) -> list:
-    """Write the plots of every analysis in a result file (beside it by default)."""
-    path = Path(path)
-    out_dir = Path(out_dir) if out_dir is not None else path.parent
-    written = []
-    with h5py.File(path, "r") as f:
-        for name in f:
-            if isinstance(f[name], h5py.Group) and "type" in f[name].attrs:
-                written += plot_group(f[name], out_dir)
-    return written
-
-
-# ---------------------------------------------------------------- rotor analyses
 def _stability(group, out_dir, title):
-    plt = _pyplot()
+    plt = pyplot()
     speed = group["speed"][()]
     logdec = group["log_decrement"][()]
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -99,11 +29,11 @@ def _stability(group, out_dir, title):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    return _save(fig, group, out_dir, "stability")
+    return save(fig, group, out_dir, "stability")
 
 
 def _campbell_figure(group, out_dir):
-    plt = _pyplot()
+    plt = pyplot()
     speed = group["speed"][()]
     freq = group["damped_frequency"][()]
     whirl = group["whirl"][()]
@@ -131,11 +61,11 @@ def _campbell_figure(group, out_dir):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    return _save(fig, group, out_dir, "campbell")
+    return save(fig, group, out_dir, "campbell")
 
 
 def _mode_shapes(group, out_dir):
-    plt = _pyplot()
+    plt = pyplot()
     z = group["node_position"][()]
     shapes = group["mode_shape"][()]            # (speed, mode, node, 2) complex
     speed = group["speed"][()]
@@ -166,7 +96,7 @@ def _mode_shapes(group, out_dir):
     fig.suptitle(f"mode shapes (real part, x solid, y dashed): {group.name.strip('/')}",
                  fontsize=10)
     fig.tight_layout()
-    return _save(fig, group, out_dir, "modeshapes")
+    return save(fig, group, out_dir, "modeshapes")
 
 
 def plot_modal(group: h5py.Group, out_dir) -> list:
@@ -189,7 +119,7 @@ def plot_unbalance(group: h5py.Group, out_dir) -> list:
     """Bode plot: amplitude (um) and phase (deg) vs speed at the output nodes, x and y."""
     if "amplitude" not in group:
         return []
-    plt = _pyplot()
+    plt = pyplot()
     speed = group["speed"][()]
     amp = group["amplitude"][()]                  # (speed, output, 2) m
     phase = group["phase"][()]                    # (speed, output, 2) rad
@@ -210,4 +140,4 @@ def plot_unbalance(group: h5py.Group, out_dir) -> list:
         ax.grid(True, alpha=0.3, which="both")
     ax1.legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    return [_save(fig, group, out_dir, "bode")]
+    return [save(fig, group, out_dir, "bode")]

@@ -14,14 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from gfb_casadi.plotting import _pyplot, _save
+from .common import pyplot, save
 
 MARKERS = {"neimark-sacker": ("s", "Neimark-Sacker"), "period-doubling": ("D", "period doubling"),
            "fold": ("^", "fold"), "branch-point": ("v", "branch point")}
 
 
 def plot_continuation(group, out_dir) -> list:
-    plt = _pyplot()
+    plt = pyplot()
     if "branches" not in group:
         return []
     keys = sorted(group["branches"], key=int)
@@ -59,11 +59,11 @@ def plot_continuation(group, out_dir) -> list:
     fig.suptitle("periodic orbits: filled stable, open unstable, red squares "
                  "Neimark-Sacker", fontsize=9)
     fig.tight_layout()
-    return [_save(fig, group, out_dir, "branches")]
+    return [save(fig, group, out_dir, "branches")]
 
 
 def plot_stability_map(group, out_dir) -> list:
-    plt = _pyplot()
+    plt = pyplot()
     wex = group["excitation_frequency"][()]
     deltas = group["delta"][()]
     th = group["threshold_speed"][()]
@@ -105,7 +105,7 @@ def plot_stability_map(group, out_dir) -> list:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    out = [_save(fig, group, out_dir, "stability_map")]
+    out = [save(fig, group, out_dir, "stability_map")]
     other = str(group.attrs.get("compare_with", ""))
     if other and other in group.file and "threshold_speed" in group.file[other]:
         out.append(_plot_comparison(group, group.file[other], out_dir))
@@ -115,7 +115,7 @@ def plot_stability_map(group, out_dir) -> list:
 def _plot_comparison(group, other, out_dir):
     """Threshold / unexcited threshold vs Omega_ex of two maps, one panel per delta of
     ``group`` (the other map's curve where it has the same delta)."""
-    plt = _pyplot()
+    plt = pyplot()
     deltas = group["delta"][()]
     fig, axes = plt.subplots(1, len(deltas), figsize=(4.6 * len(deltas), 3.6), squeeze=False)
     styles = (("o-", "k"), ("s--", "tab:blue"))
@@ -136,4 +136,4 @@ def _plot_comparison(group, other, out_dir):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    return _save(fig, group, out_dir, "stability_map_compare")
+    return save(fig, group, out_dir, "stability_map_compare")

@@ -54,7 +54,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from gfb_casadi.models.reynolds import ReynoldsGrid, SCHEMES, smooth_max, theta_flux
+from gfb_casadi.models.bearings.foil.reynolds import ReynoldsGrid, SCHEMES, smooth_max, theta_flux
 
 
 def axial_shape(z, m_a: float):
@@ -201,7 +201,7 @@ class TransientGFB:
         at the clamped ends ``q = q_end + q_r``. A rigid foil sits on the base:
         ``q = q_r``.
 
-        Both models use the finite-volume theta flux of :mod:`gfb_casadi.models.reynolds`.
+        Both models use the finite-volume theta flux of :mod:`gfb_casadi.models.bearings.foil.reynolds`.
         The reduced equation is a 1-D Reynolds equation in ``U = P + F1/F2``:
         ``2 d/dtau(F2 h U) = d/dth[a dU/dth - b U] - (R/L)^2 h^3 P (G2 + G3 P)`` with
         ``a = h^3 (F2 + F3 P)``, ``b = Obar F2 h``, so every Couette scheme of reynolds.py applies.

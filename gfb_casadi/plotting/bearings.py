@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from gfb_casadi.plotting import _pyplot, _save
+from .common import pyplot, save
 
 LABELS = (("xx", 0, 0), ("xy", 0, 1), ("yx", 1, 0), ("yy", 1, 1))
 
 
 def plot_coefficients(group, out_dir) -> list:
-    plt = _pyplot()
+    plt = pyplot()
     lam = group["bearing_number"][()]
     alpha = group["compliance"][()]
     paths = []
@@ -35,7 +35,7 @@ def plot_coefficients(group, out_dir) -> list:
         norm = group[name].attrs.get("normalisation", "")
         fig.suptitle(f"{name} coefficients ({norm}), W_bar = {group.attrs.get('load_bar', np.nan):g}")
         fig.tight_layout()
-        paths.append(_save(fig, group, out_dir, name))
+        paths.append(save(fig, group, out_dir, name))
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     for ia, a in enumerate(alpha):
         axes[0].plot(lam, group["eccentricity"][ia], "o-", label=rf"$\bar\alpha_f$ = {a:g}")
@@ -47,12 +47,12 @@ def plot_coefficients(group, out_dir) -> list:
         ax.grid(True, alpha=0.3)
     axes[0].legend()
     fig.tight_layout()
-    paths.append(_save(fig, group, out_dir, "equilibrium"))
+    paths.append(save(fig, group, out_dir, "equilibrium"))
     return paths
 
 
 def plot_coefficients_excited(group, out_dir) -> list:
-    plt = _pyplot()
+    plt = pyplot()
     lam = group["bearing_number"][()]
     ratio = group["excitation_frequency_ratio"][()]
     phase = group["phase"][()]
@@ -78,5 +78,5 @@ def plot_coefficients_excited(group, out_dir) -> list:
         fig.suptitle(f"{name} over one ring period, dh/c = "
                      f"{group.attrs.get('dh_over_clearance', np.nan):g}")
         fig.tight_layout()
-        paths.append(_save(fig, group, out_dir, name))
+        paths.append(save(fig, group, out_dir, name))
     return paths

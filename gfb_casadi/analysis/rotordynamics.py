@@ -1,7 +1,7 @@
 """Runners of the linear rotor analyses ``modal``, ``campbell``, ``unbalance`` (thesis 3.1).
 
 Each is ``run_<type>(ctx, spec, group) -> bool`` (see gfb_casadi.run); the physics is in
-gfb_casadi.analysis.modal and gfb_casadi.models.reduction, this module only loops over
+gfb_casadi.analysis.modal and gfb_casadi.models.rotor.reduction, this module only loops over
 speeds, reports progress and writes the result layout (README "Result files"):
 
 modal / campbell: ``speed`` (n_speed) rad/s, ``mode`` (n_mode), ``eigenvalues``
@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gfb_casadi.results import write_dataset
+from gfb_casadi.io.results import write_dataset
 
 N_DOF_NODE = 4
 WHIRL_TOL = 1e-6     # |forward_fraction - 0.5| below this: planar mode, whirl 0

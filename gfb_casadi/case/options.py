@@ -11,10 +11,10 @@ import difflib
 import re
 from types import MappingProxyType
 
-from gfb_casadi.case_checks import (
+from gfb_casadi.case.checks import (
     CaseError, _block, _bool, _int, _join, _list, _matrix, _node, _num, _nums, _opt,
     _range, _str)
-from gfb_casadi.case_spec import ANALYSIS_OPTIONS, ANALYSIS_REQUIRED, GenericAnalysisSpec
+from gfb_casadi.case.specs import ANALYSIS_OPTIONS, ANALYSIS_REQUIRED, GenericAnalysisSpec
 
 
 def _outputs(value, p, env):

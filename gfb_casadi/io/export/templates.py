@@ -1,4 +1,4 @@
-"""Text templates of the files ``gfb export`` writes (see :mod:`gfb_casadi.export`).
+"""Text templates of the files ``gfb export`` writes (see :mod:`gfb_casadi.io.export`).
 
 Kept as Python strings so that they ship with the package without package-data.
 Placeholders are ``@NAME@`` (filled by :func:`fill`); ``$`` is left alone for make.
@@ -263,5 +263,5 @@ NO_COLLOCATION = """\
 ## Collocation residual
 
 Not exported: the case has no periodic analysis (`continuation` or `stability_map`);
-`gfb_casadi.export.export_case(case, out_dir, collocation=True)` writes it anyway.
+`gfb_casadi.io.export.export_case(case, out_dir, collocation=True)` writes it anyway.
 """

@@ -15,7 +15,9 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg
 
-from gfb_casadi.models.rotor import (N_DOF_NODE, BearingCoefficients, dofs, system_matrices)
+from gfb_casadi.conventions import N_DOF_NODE
+
+from .assembly import BearingCoefficients, dofs, system_matrices
 
 
 CLUSTER_TOL = 1e-8   # relative gap below which fixed-interface eigenvalues are equal

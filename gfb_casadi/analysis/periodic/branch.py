@@ -15,11 +15,10 @@ import numpy as np
 
 from scipy.optimize import brentq
 
-from gfb_casadi.continuation import continue_periodic
+from gfb_casadi.continuation import continue_periodic, solve_periodic
 from gfb_casadi.continuation.bifurcation import nontrivial
 
-from . import periodic_model as pm
-from .periodic_engine import solve_orbit
+from . import model as pm
 
 LOSS_KINDS = ("neimark-sacker", "period-doubling", "branch-point", "fold")
 
@@ -65,7 +64,7 @@ def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
     orbit = None
     if guess_orbit is not None:
         tau, state = guess_orbit
-        orbit = solve_orbit(prob, state, params, period=pm.orbit_period(model, wex),
+        orbit = solve_periodic(prob, state, params, period=pm.orbit_period(model, wex),
                             ntst=ntst, ncol=ncol, tau=tau)
     if orbit is None or not orbit.success:
         guess, period = pm.initial_guess(model, speed, wex, form)
@@ -78,7 +77,7 @@ def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
 def first_orbit(prob, model, guess, params, period, ntst, ncol):
     """The orbit at ``params`` from the static ``guess``; for the nonlinear model, when
     that fails, through smaller ring amplitudes (``_amplitude_ramp``)."""
-    orbit = solve_orbit(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
+    orbit = solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
     if not orbit.success and params["delta"] > 0 and isinstance(model, pm.NonlinearExcited):
         orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
     return orbit
@@ -136,7 +135,7 @@ def _amplitude_ramp(prob, guess, params, period, ntst, ncol,
     Omega_ex = 690 rad/s, 1800 rad/s, which tenths reach)."""
     delta, tau, orbit = params["delta"], None, None
     for f in steps:
-        orbit = solve_orbit(prob, guess, dict(params, delta=f * delta), period=period,
+        orbit = solve_periodic(prob, guess, dict(params, delta=f * delta), period=period,
                             ntst=ntst, ncol=ncol, tau=tau)
         if not orbit.success:
             return orbit

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .foil_bearing import FoilBearing
+from .static import FoilBearing
 
 
 class Ring:

@@ -23,7 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .periodic_branch import growth
+from gfb_casadi.continuation import solve_periodic
+
+from .branch import growth
 
 
 @dataclass
@@ -61,10 +63,9 @@ class _G:
 def critical_angle(prob, model, form, x, delta, ntst, ncol) -> float:
     """Argument of the largest non-trivial multiplier at x = (Omega_ex, Omega)."""
     from gfb_casadi.continuation.bifurcation import nontrivial
-    from .periodic_engine import solve_orbit
-    from . import periodic_model as pm
+    from . import model as pm
     guess, period = pm.initial_guess(model, x[1], x[0], form)
-    o = solve_orbit(prob, guess, {"speed": x[1], "excitation_frequency": x[0],
+    o = solve_periodic(prob, guess, {"speed": x[1], "excitation_frequency": x[0],
                                   "delta": delta}, period=period, ntst=ntst, ncol=ncol)
     mu = nontrivial(o.multipliers, not prob.forced)
     return float(abs(np.angle(mu[np.argmax(np.abs(mu))])))

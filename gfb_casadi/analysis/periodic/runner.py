@@ -43,13 +43,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gfb_casadi.results import write_dataset
-from gfb_casadi.sweep import make_executor, run_sweep
+from gfb_casadi.io.results import write_dataset
+from gfb_casadi.analysis.sweep import make_executor, run_sweep
 
-from . import periodic_model as pm
-from .periodic_branch import branch_job, mesh_size as pm_mesh
-from .periodic_io import write_branch, write_failure
-from .periodic_map import anti_resonance, campbell_comparison, mean_ring_threshold
+from . import model as pm
+from .branch import branch_job, mesh_size as pm_mesh
+from gfb_casadi.io.branches import write_branch, write_failure
+from .map import anti_resonance, campbell_comparison, mean_ring_threshold
 
 
 def _options(spec) -> dict:
@@ -306,7 +306,7 @@ run_stability_map.supports_resume = True
 
 def boundary_job(args: dict) -> dict:
     """Trace the stability boundary both ways from args["start"] = (Omega_ex, Omega)."""
-    from .periodic_ns2 import trace_boundary
+    from .boundary import trace_boundary
     model = pm.build_model(args["model"])
     prob = pm.problem(model, args["form"], "linear_excited")
     lo, hi = args["speed_range"]

@@ -12,8 +12,8 @@ of the ``_parse_*`` functions below, and ``case_spec.ANALYSIS_OPTIONS`` for the 
 whose runners read ``spec.options`` (equilibrium, transient, continuation, stability_map).
 
 This module holds the YAML loader and the rotor, bearing and analysis blocks; the
-primitive value checks and :class:`CaseError` are in :mod:`gfb_casadi.case_checks`, the
-option checks of the ``spec.options`` analyses in :mod:`gfb_casadi.case_options`.
+primitive value checks and :class:`CaseError` are in :mod:`gfb_casadi.case.checks`, the
+option checks of the ``spec.options`` analyses in :mod:`gfb_casadi.case.options`.
 """
 from __future__ import annotations
 
@@ -26,16 +26,16 @@ from types import MappingProxyType
 import numpy as np
 import yaml
 
-from gfb_casadi.case_spec import (  # noqa: F401  (re-exported: the Case objects)
+from gfb_casadi.case.specs import (  # noqa: F401  (re-exported: the Case objects)
     Material, ShaftSectionSpec, DiskSpec, Rayleigh, ReductionSpec,
     RotorSpec, LinearBearingSpec, FoilGeometry, Gas, FoilSupport,
     FoilMesh, FoilModelOptions, RingSpec, FoilBearingSpec, ModalSpec,
     CampbellSpec, UnbalanceMass, UnbalanceSpec, CoefficientsSpec, CoefficientsExcitedSpec,
     GenericAnalysisSpec, Case, ANALYSIS_OPTIONS, ANALYSIS_REQUIRED)
-from gfb_casadi.case_checks import (  # noqa: F401  (CaseError re-exported)
+from gfb_casadi.case.checks import (  # noqa: F401  (CaseError re-exported)
     _NAME, CaseError, _block, _frozen, _int, _join, _list, _matrix, _node, _num, _nums,
     _opt, _range, _show, _str)
-from gfb_casadi.case_options import _parse_options
+from gfb_casadi.case.options import _parse_options
 
 
 # ---------------------------------------------------------------- YAML loading

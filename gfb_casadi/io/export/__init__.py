@@ -51,7 +51,7 @@ import casadi as ca
 import numpy as np
 
 from gfb_casadi import __version__, codegen
-from gfb_casadi import export_templates as tpl
+from gfb_casadi.io.export import templates as tpl
 
 PARAM_NAMES = ("omega_bar", "accel_bar", "unbalance_factor", "load_factor")
 PERIODIC_TYPES = ("continuation", "stability_map")

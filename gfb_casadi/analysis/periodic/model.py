@@ -45,7 +45,7 @@ def _foil_function(spec, load_newton, speeds):
         return foil_coefficient_function(spec, load_newton, speeds)
     except ImportError:
         pass
-    from gfb_casadi.models.foil_bearing import FoilBearing
+    from gfb_casadi.models.bearings.foil.static import FoilBearing
     g, gas, foil, mesh, mod = spec.geometry, spec.gas, spec.foil, spec.mesh, spec.model
     compliance = foil.compliance
     if compliance is None:
@@ -255,8 +255,8 @@ class NonlinearExcited:
 
     @staticmethod
     def _build(data):
-        from gfb_casadi.models.gfb_transient import TransientGFB
-        from gfb_casadi.models.ring import Ring
+        from gfb_casadi.models.bearings.foil.transient import TransientGFB
+        from gfb_casadi.models.bearings.foil.ring import Ring
         from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem
         rotor = _Matrices(data["M"], data["K"], data["C"], data["G"], data["T"],
                           data["master_dofs"])

@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 
 from gfb_casadi.continuation.branch import BranchWriter
-from gfb_casadi.results import write_dataset
+from gfb_casadi.io.results import write_dataset
 
 
 def write_branch(group: h5py.Group, result: dict) -> h5py.Group:

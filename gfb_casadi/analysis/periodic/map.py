@@ -10,7 +10,7 @@ from gfb_casadi.analysis import modal
 from gfb_casadi.models.linear_excited import CoefficientTable
 from gfb_casadi.models.rotor import BearingCoefficients
 
-from . import periodic_model as pm
+from . import model as pm
 
 
 def _crossing(x, y, level, k, step):

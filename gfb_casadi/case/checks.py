@@ -1,5 +1,5 @@
 """Primitive checks of case-file values, shared by :mod:`gfb_casadi.case` and
-:mod:`gfb_casadi.case_options`.
+:mod:`gfb_casadi.case.options`.
 
 :class:`CaseError` (bad input, ``str`` is one line naming the YAML path) and the validators
 of one YAML value each: mappings with known keys (``_block``), numbers with bounds, integers,
