@@ -21,6 +21,7 @@ Measured on the project's 2-core machine (quiet, OPENBLAS_NUM_THREADS=1):
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import tempfile
 import time
 from pathlib import Path
@@ -50,8 +51,10 @@ def step_time(case_path):
     from gfb_casadi.analysis.periodic import model as pm
     from gfb_casadi.analysis.periodic.branch import branch_job
     from gfb_casadi.run import RunContext
-    ctx = RunContext(load_case(case_path), tempfile.gettempdir(), quiet=True)
-    data = pm.model_data(ctx, {"speed_range": [6000.0, 16000.0]})
+    case = load_case(case_path)
+    ctx = RunContext(case, tempfile.gettempdir(), quiet=True)
+    spec = next(a for a in case.analyses if a.type == "continuation")
+    data = pm.model_data(ctx, dataclasses.replace(spec, speed_range=(6000.0, 16000.0)))
     args = {"model": data, "excitation_frequency": 450.0, "delta": 0.3,
             "speed_range": [6000.0, 16000.0], "ds": 100.0, "ntst": 12, "ncol": 6,
             "outputs": []}
@@ -73,8 +76,11 @@ def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
     from gfb_casadi.analysis.periodic.branch import first_orbit
     from gfb_casadi.continuation import continue_periodic
     from gfb_casadi.run import RunContext
-    ctx = RunContext(load_case(case_path), tempfile.gettempdir(), quiet=True)
-    data = pm.nonlinear_model_data(ctx, {})
+    case = load_case(case_path)
+    ctx = RunContext(case, tempfile.gettempdir(), quiet=True)
+    spec = next(a for a in case.analyses if a.type in ("continuation", "stability_map")
+                and a.model == "nonlinear")
+    data = pm.nonlinear_model_data(ctx, spec)
     model = pm.build_model(data)
     prob = pm.problem(model, "forced", data["name"])
     guess, period = pm.initial_guess(model, speed, wex)

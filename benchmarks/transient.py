@@ -26,9 +26,8 @@ import numpy as np  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from gfb_casadi.analysis.equilibrium import build_system, solve_equilibrium  # noqa: E402
-from gfb_casadi.analysis.transient import (integrate, revolution_times,  # noqa: E402
-                                           unbalances_of)
+from gfb_casadi.analysis.equilibrium import solve_equilibrium  # noqa: E402
+from gfb_casadi.analysis.transient import integrate, revolution_times  # noqa: E402
 from gfb_casadi.case import load_case  # noqa: E402
 from gfb_casadi.run import RunContext  # noqa: E402
 
@@ -62,7 +61,7 @@ def main(argv=None):
     ctx = RunContext(case, ".", quiet=True)
     spec = case.analysis(args.analysis)
     t0 = time.perf_counter()
-    system = build_system(ctx, spec, unbalances=unbalances_of(ctx, spec))
+    system = ctx.system(spec, unbalances=ctx.unbalances(spec))
     fc = system.functions
     system.dae_function                              # CVODES oracle + Jacobian, compiled
     t_build = time.perf_counter() - t0

@@ -6,6 +6,7 @@
     gfb info RESULT.h5
     gfb plot RESULT.h5 [--out DIR]
     gfb export CASE.yaml --out DIR [--force] [--prefix P] [--quiet]
+    gfb schema [--markdown]
 
 Exit codes: 0 done, 1 a run failed, 2 bad input (one line ``error: <path>: <message>``
 on stderr, before any file is written).
@@ -62,6 +63,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="allow a non-empty --out")
     p.add_argument("--prefix", default="gfb", help="C symbol and file prefix (default gfb)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p = sub.add_parser("schema", help="print the JSON Schema of a case file (for editors)")
+    p.add_argument("--markdown", action="store_true",
+                   help="print the case-file reference (README section) instead")
     return parser
 
 
@@ -90,10 +94,7 @@ def _run(args) -> int:
 
 def _validate(args) -> int:
     from gfb_casadi.case import load_case
-    from gfb_casadi.run import resolve_runner
     case = load_case(args.case)
-    for i, a in enumerate(case.analyses):
-        resolve_runner(a.type, f"analyses[{i}].type")
     rotor = f"{case.rotor.n_node} rotor nodes" if case.rotor is not None else "no rotor"
     print(f"{args.case}: ok: case '{case.name}', {rotor}, "
           f"{len(case.bearings)} bearing(s), analyses: "
@@ -126,13 +127,8 @@ def _plot(args) -> int:
 
 def _export(args) -> int:
     from gfb_casadi.case import load_case
+    from gfb_casadi.io.export import ExportError, export_case
     case = load_case(args.case)
-    try:
-        from gfb_casadi.io.export import ExportError, export_case
-    except ModuleNotFoundError as err:
-        if err.name and "gfb_casadi.io.export".startswith(err.name):
-            return _error(f"{args.case}: gfb export is not implemented in this version")
-        raise
     say = None if args.quiet else (lambda msg: print(f"[{case.name}] {msg}",
                                                      file=sys.stderr, flush=True))
     try:
@@ -145,8 +141,17 @@ def _export(args) -> int:
     return EXIT_OK
 
 
+def _schema(args) -> int:
+    import json
+
+    from gfb_casadi.case import reference
+    print(reference.markdown() if args.markdown else
+          json.dumps(reference.json_schema(), indent=1))
+    return EXIT_OK
+
+
 COMMANDS = {"run": _run, "validate": _validate, "info": _info, "plot": _plot,
-            "export": _export}
+            "export": _export, "schema": _schema}
 
 
 # Single-threaded BLAS unless the user says otherwise: for these matrix sizes threads

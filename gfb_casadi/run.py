@@ -1,6 +1,6 @@
 """Run a validated case: build the models, run each analysis, write results and plots.
 
-``run_case(case, out_dir)`` writes ``<out_dir>/<case.name>.h5`` (DESIGN section 6) and
+``run_case(case, out_dir)`` writes ``<out_dir>/<case.name>.h5`` (docs/architecture.md) and
 the PNG plots beside it. Each analysis ``type`` maps to a runner ``module:function``
 (``RUNNERS``), imported only when a case uses it, with the signature
 
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gfb_casadi.case import Case, CaseError
+from gfb_casadi.case import Case, CaseError, build
 
 RUNNERS = {
     "modal": "gfb_casadi.analysis.rotordynamics:run_modal",
@@ -37,49 +37,16 @@ RUNNERS = {
 }
 
 
-FOIL_TABLE_POINTS = 25     # most speeds at which a foil bearing's coefficients are solved
-
-
-class NotImplementedAnalysis(CaseError):
-    """The case asks for an analysis type whose runner is not in this version."""
-
-
-def resolve_runner(type_: str, path: str = "type"):
-    """Import the runner of an analysis type; a missing module or function is reported
-    as ``analysis type X is not implemented in this version``."""
+def runner_of(type_: str):
+    """The runner function of an analysis type (its module imported on first use, so
+    that a case imports only the analyses it runs)."""
     module_name, func_name = RUNNERS[type_].split(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as err:
-        if err.name is not None and module_name.startswith(err.name):
-            raise NotImplementedAnalysis(
-                path, f"analysis type '{type_}' is not implemented in this version") from None
-        raise
-    func = getattr(module, func_name, None)
-    if func is None:
-        raise NotImplementedAnalysis(
-            path, f"analysis type '{type_}' is not implemented in this version")
-    return func
-
-
-def _linear_coefficients(spec):
-    """coefficients(speed) -> (K, C) of a linear bearing: constant or interpolated in speed
-    (linearly, held constant outside the table)."""
-    speeds = np.asarray(spec.speeds, dtype=float) if spec.speeds is not None else None
-
-    def at(table, speed):
-        if table.ndim == 2:
-            return np.array(table)
-        flat = table.reshape(len(table), 4)
-        return np.array([np.interp(speed, speeds, flat[:, j]) for j in range(4)]).reshape(2, 2)
-
-    def coefficients(speed):
-        return at(spec.stiffness, speed), at(spec.damping, speed)
-    return coefficients
+    return getattr(importlib.import_module(module_name), func_name)
 
 
 class RunContext:
-    """What a runner gets besides its spec: the case, logging, and the built models."""
+    """What a runner gets besides its spec: the case, messages, and the case's models
+    (built by :mod:`gfb_casadi.case.build`, each once)."""
 
     def __init__(self, case: Case, out_dir, quiet: bool = False, jobs: int = 1,
                  scheduler: str | None = None, resume: bool = False):
@@ -111,41 +78,28 @@ class RunContext:
     @property
     def rotor_bearings(self) -> tuple:
         """The bearings that sit on the rotor (those with a node), in case order."""
-        return tuple(b for b in self.case.bearings if b.node is not None)
+        return build.rotor_bearings(self.case)
 
     def master_nodes(self) -> tuple[int, ...]:
         """Reduction masters: the case's nodes plus every bearing and disk node."""
-        rotor = self.case.rotor
-        nodes = set(rotor.reduction.masters) if rotor.reduction else set()
-        nodes |= {b.node for b in self.rotor_bearings} | {d.node for d in rotor.disks}
-        return tuple(sorted(nodes))
+        return build.master_nodes(self.case)
 
     # -- models
     def rotor(self):
         """The assembled RotorModel (cached), or None for a case without a rotor."""
         if self._rotor is None and self.case.rotor is not None:
-            from gfb_casadi.models.rotor import Disk, Material, ShaftSection, assemble_rotor
-            r = self.case.rotor
-            mats = {}
-            for s in r.shaft:
-                m = s.material
-                mats.setdefault(m.name, Material(m.youngs_modulus, m.shear_modulus,
-                                                 m.density))
-            sections = [ShaftSection(s.length, s.outer_diameter, s.inner_diameter,
-                                     s.elements, mats[s.material.name],
-                                     stiffness_outer_diameter=s.stiffness_outer_diameter,
-                                     stiffness_inner_diameter=s.stiffness_inner_diameter,
-                                     shear_factor=s.shear_factor) for s in r.shaft]
-            disks = [Disk(d.node, d.mass, d.polar_inertia, d.diametral_inertia)
-                     for d in r.disks]
-            self._rotor = assemble_rotor(sections, disks, rayleigh_alpha=r.rayleigh.alpha,
-                                         rayleigh_beta=r.rayleigh.beta)
+            self._rotor = build.rotor_model(self.case.rotor)
         return self._rotor
+
+    def reduced_rotor(self):
+        """The rotor reduced per ``rotor.reduction`` (cached), or None without one."""
+        if self._reduced is None and self.case.rotor is not None:
+            self._reduced = build.reduced_rotor(self.case, self.rotor())
+        return self._reduced
 
     def static_reactions(self) -> np.ndarray:
         """Upward static force (N) of each rotor bearing under gravity, in case order."""
-        nodes = [b.node for b in self.rotor_bearings]
-        return np.asarray(self.rotor().static_reactions(nodes, self.case.rotor.gravity))
+        return build.static_reactions(self.case, self.rotor())
 
     def bearing_load(self, name: str) -> float:
         """Static load (N, upward) of the named rotor bearing: its reaction under gravity
@@ -153,48 +107,49 @@ class RunContext:
         names = [b.name for b in self.rotor_bearings]
         return float(self.static_reactions()[names.index(name)])
 
-    def bearing_coefficients(self, speeds=None) -> list:
-        """``BearingCoefficients(node, coefficients)`` for every bearing on the rotor.
+    def unbalances(self, spec) -> list:
+        """The unbalances of an analysis (``build.unbalances``)."""
+        return build.unbalances(spec, self.rotor())
+
+    def system(self, spec=None, unbalances=()):
+        """The case's (reduced, if it says so) rotor on all its bearings with gravity, the
+        foil bearings on their transient model (``build.rotor_bearing_system``)."""
+        return build.rotor_bearing_system(self.case, self.rotor(), self.reduced_rotor(),
+                                          spec, unbalances)
+
+    def bearing_tables(self, speeds=None) -> list:
+        """A CoefficientTable per rotor bearing, in case order (cached).
 
         Linear bearings: their constant matrices or tables. Foil bearings: tabulated
         under their static reaction as load over ``speeds`` (rad/s, needed then; more
-        than FOIL_TABLE_POINTS speeds are replaced by that many evenly spaced over their
-        range, and the table is interpolated between).
+        than ``build.FOIL_TABLE_POINTS`` speeds are replaced by that many evenly spaced
+        over their range, and the table is interpolated between).
         """
-        from gfb_casadi.models.rotor import BearingCoefficients
-        if speeds is not None and len(speeds) > FOIL_TABLE_POINTS and any(
-                b.type == "foil" for b in self.rotor_bearings):
-            speeds = np.linspace(np.min(speeds), np.max(speeds), FOIL_TABLE_POINTS)
+        foil = any(b.type == "foil" for b in self.rotor_bearings)
+        if speeds is not None and len(speeds) > build.FOIL_TABLE_POINTS and foil:
+            speeds = np.linspace(np.min(speeds), np.max(speeds), build.FOIL_TABLE_POINTS)
         key = None if speeds is None else tuple(np.round(np.asarray(speeds, float), 12))
-        if key in self._coefficients:
-            return self._coefficients[key]
-        out, loads = [], None
-        for i, b in enumerate(self.rotor_bearings):
-            if b.type == "linear":
-                out.append(BearingCoefficients(b.node, _linear_coefficients(b)))
-                continue
-            if speeds is None:
-                raise ValueError(f"foil bearing '{b.name}' needs the analysis speeds")
-            from gfb_casadi.analysis.coefficients import foil_coefficient_function
-            if loads is None:
-                loads = self.static_reactions()
-            self.log(f"bearing {b.name}: coefficient table over {len(key)} speeds, "
-                     f"load {loads[i]:.4g} N")
-            out.append(BearingCoefficients(
-                b.node, foil_coefficient_function(b, float(loads[i]), np.asarray(key))))
-        self._coefficients[key] = out
-        return out
+        if key not in self._coefficients:
+            if foil and speeds is None:
+                raise ValueError("foil bearings need the analysis speeds")
+            loads = self.static_reactions() if foil else None
+            tables = []
+            for i, b in enumerate(self.rotor_bearings):
+                if b.type == "linear":
+                    tables.append(build.linear_table(b))
+                    continue
+                self.log(f"bearing {b.name}: coefficient table over {len(key)} speeds, "
+                         f"load {loads[i]:.4g} N")
+                tables.append(build.foil_table(b, float(loads[i]), np.asarray(key)))
+            self._coefficients[key] = tables
+        return self._coefficients[key]
 
-    def reduced_rotor(self):
-        """The rotor reduced per ``rotor.reduction`` (cached), or None without one."""
-        red = self.case.rotor.reduction if self.case.rotor is not None else None
-        if red is None:
-            return None
-        if self._reduced is None:
-            from gfb_casadi.models.rotor import reduction
-            self._reduced = reduction.reduce(self.rotor(), red.method, self.master_nodes(),
-                                             red.modes)
-        return self._reduced
+    def bearing_coefficients(self, speeds=None) -> list:
+        """``BearingCoefficients(node, coefficients)`` of every rotor bearing (the tables
+        of :meth:`bearing_tables`), as the modal analyses take them."""
+        from gfb_casadi.models.rotor import BearingCoefficients
+        return [BearingCoefficients(b.node, t.at)
+                for b, t in zip(self.rotor_bearings, self.bearing_tables(speeds))]
 
 
 @dataclass
@@ -241,14 +196,11 @@ def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
              plots: bool = True) -> RunReport:
     """Run the case's analyses (or ``only`` those) and write ``<out_dir>/<name>.h5``.
 
-    Raises CaseError (before any file is written) for an unknown ``--only`` name or an
-    analysis type this version does not implement.
+    Raises CaseError (before any file is written) for an unknown ``--only`` name.
     """
     from gfb_casadi.io import results
     selected = select_analyses(case, only)
-    index = {a.name: i for i, a in enumerate(case.analyses)}
-    runners = {a.name: resolve_runner(a.type, f"analyses[{index[a.name]}].type")
-               for a in selected}
+    runners = {a.name: runner_of(a.type) for a in selected}
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

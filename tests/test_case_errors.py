@@ -154,19 +154,6 @@ def test_validate_reports_the_same_error(tmp_path, capsys):
         f"error: rotor.shaft[0].length: must be > 0, got -0.5 (line {line})"
 
 
-def test_unimplemented_analysis_type_exit_2_no_file(tmp_path, capsys, monkeypatch):
-    # a registered type whose module is not in this version (transient et al. before
-    # they land): stands for any of them without depending on which exist today
-    monkeypatch.setitem(run.RUNNERS, "transient", "gfb_casadi.analysis.no_such_module:run_x")
-    text = add_analysis({"name": "tr", "type": "transient", "mode": "constant_speed",
-                         "speed": 100.0})()
-    code, err, out = run_bad(tmp_path, capsys, text)
-    assert code == 2
-    assert err.strip() == ("error: analyses[3].type: analysis type 'transient' is not "
-                           "implemented in this version")
-    assert not out.exists()
-
-
 def test_only_unknown_name(tmp_path, capsys):
     code = cli.main(["run", str(QUICKSTART), "--out", str(tmp_path / "o"), "--only", "mode"])
     err = capsys.readouterr().err.strip().splitlines()

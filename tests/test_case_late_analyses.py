@@ -1,9 +1,6 @@
-"""Strict keys for equilibrium, transient, continuation and stability_map.
-
-Their specs stay ``GenericAnalysisSpec(name, type, options)`` (the runners read
-``options``), but every key is checked against ``case_spec.ANALYSIS_OPTIONS``: a typo is
-one line on stderr naming the YAML path, with the nearest key suggested, exit 2.
-"""
+"""Strict keys for equilibrium, transient, continuation and stability_map: every key is
+checked against its analysis's schema (``gfb_casadi/case/schema/analyses.py``); a typo is
+one line on stderr naming the YAML path, with the nearest key suggested, exit 2."""
 import ast
 import copy
 from pathlib import Path
@@ -13,7 +10,8 @@ import yaml
 
 from gfb_casadi import cli
 from gfb_casadi.case import CaseError, load_case, parse_case
-from gfb_casadi.case.specs import ANALYSIS_OPTIONS
+from gfb_casadi.case.schema import keys_of
+from gfb_casadi.case.schema.analyses import ANALYSIS_SPECS
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = sorted((ROOT / "cases").glob("*.yaml"))
@@ -74,14 +72,21 @@ def cli_error(tmp_path, capsys, text, command="run"):
     return lines[0]
 
 
+def _as_read(value):
+    """A YAML value as the case object holds it (lists as tuples)."""
+    return tuple(_as_read(v) for v in value) if isinstance(value, list) else value
+
+
 @pytest.mark.parametrize("kind", list(VALID))
-def test_valid_analysis_keeps_its_keys_as_written(kind):
+def test_valid_analysis_mirrors_its_keys_and_takes_the_defaults(kind):
     a = parse_case(case_text(VALID[kind])).analyses[-1]
     assert (a.name, a.type) == (VALID[kind]["name"], kind)
-    expected = {k: v for k, v in VALID[kind].items() if k not in ("name", "type")}
-    assert dict(a.options) == expected
-    for key, value in expected.items():          # attribute access, as the runners use
-        assert getattr(a, key) == value
+    given = {k: v for k, v in VALID[kind].items() if k not in ("name", "type")}
+    for key, value in given.items():
+        assert getattr(a, key) == _as_read(value), key
+    for key, k in keys_of(type(a)):
+        if key not in given and not k.required and k.default_doc == "":
+            assert getattr(a, key) == k.default, key
 
 
 @pytest.mark.parametrize("kind,key,typo", TYPOS)
@@ -250,67 +255,30 @@ def test_every_shipped_case_validates(path, capsys):
 
 # ---------------------------------------------------------------- schema vs readers
 SRC = ROOT / "gfb_casadi"
+RUNNERS = ["analysis/equilibrium.py", "analysis/transient.py", "analysis/rotordynamics.py",
+           "analysis/coefficients.py", "analysis/periodic/runner.py",
+           "analysis/periodic/model.py", "analysis/periodic/map.py", "case/build.py",
+           "io/export/__init__.py"]
 
 
-def _read_keys(path, functions=None):
-    """String keys read from analysis options in ``path`` (optionally only inside the
-    named functions): _opt(spec, "k"), opts.get("k"), opts["k"], "k" in opts,
-    getattr(spec, "k"), and the same with ``options``."""
+def _spec_attributes(path):
+    """Attribute names read from a variable called ``spec`` in a module."""
     tree = ast.parse(path.read_text())
-    nodes = [n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)
-             and (functions is None or n.name in functions)]
-    names = {"opts", "options", "spec"}
-    keys = set()
-
-    def const(n):
-        return n.value if isinstance(n, ast.Constant) and isinstance(n.value, str) else None
-
-    for fn in nodes:
-        for n in ast.walk(fn):
-            if isinstance(n, ast.Call):
-                f = n.func
-                if isinstance(f, ast.Name) and f.id in ("_opt", "getattr") and len(n.args) >= 2 \
-                        and isinstance(n.args[0], ast.Name) and n.args[0].id == "spec":
-                    keys.add(const(n.args[1]))
-                elif isinstance(f, ast.Attribute) and f.attr == "get" and \
-                        isinstance(f.value, ast.Name) and f.value.id in names and n.args:
-                    keys.add(const(n.args[0]))
-            elif isinstance(n, ast.Subscript) and isinstance(n.value, ast.Name) and \
-                    n.value.id in names:
-                keys.add(const(n.slice))
-            elif isinstance(n, ast.Compare) and len(n.comparators) == 1 and \
-                    isinstance(n.ops[0], ast.In) and isinstance(n.comparators[0], ast.Name) \
-                    and n.comparators[0].id in names:
-                keys.add(const(n.left))
-    return keys - {None, "name", "type", "options"}
+    return {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)
+            and isinstance(n.value, ast.Name) and n.value.id == "spec"}
 
 
-READERS = [  # (file, functions or None for all, analysis types whose schema must hold them)
-    ("analysis/equilibrium.py", ("run_equilibrium",), ("equilibrium",)),
-    ("analysis/equilibrium.py", ("build_system",), tuple(ANALYSIS_OPTIONS)),
-    ("analysis/transient.py", ("run_transient", "unbalances_of"), ("transient",)),
-    ("analysis/periodic.py", ("_options", "excitation_frequencies", "deltas", "_job",
-                              "_check_model", "run_continuation"),
-     ("continuation", "stability_map")),
-    ("analysis/periodic_model.py", None, ("continuation", "stability_map")),
-    ("analysis/periodic.py", None, ("stability_map",)),
-    ("analysis/periodic_map.py", None, ("stability_map",)),
-    ("export.py", ("_periodic_options",), ("continuation", "stability_map")),
-]
-
-
-@pytest.mark.parametrize("rel,functions,kinds", READERS,
-                         ids=[f"{r[0]}:{','.join(r[1] or ['*'])}" for r in READERS])
-def test_schema_accepts_every_key_the_runners_read(rel, functions, kinds):
-    path = SRC / rel
-    if not path.exists():
-        pytest.skip(f"{rel} not in this version")
-    keys = _read_keys(path, functions)
-    if functions is not None:
-        assert keys, f"no keys found in {rel}:{functions}: has the reader changed?"
-    for kind in kinds:
-        missing = keys - set(ANALYSIS_OPTIONS[kind])
-        assert not missing, f"{rel} reads {sorted(missing)}, not accepted by '{kind}'"
+@pytest.mark.parametrize("rel", RUNNERS)
+def test_every_spec_attribute_a_runner_reads_exists(rel):
+    """A runner reading ``spec.<name>`` that no spec has would fail only at run time."""
+    known = set()
+    for cls in ANALYSIS_SPECS.values():
+        known |= {n for n, _ in keys_of(cls)} | {n for n in dir(cls) if not n.startswith("_")}
+    read = _spec_attributes(SRC / rel)
+    bearing_keys = {"geometry", "gas", "foil", "mesh", "model", "ring", "stiffness",
+                    "damping", "speeds", "node", "name", "type"}    # bearing specs
+    missing = read - known - bearing_keys
+    assert not missing, f"{rel} reads spec.{sorted(missing)}, which no analysis has"
 
 
 RINGED = """\

@@ -150,7 +150,7 @@ analyses: [{name: m, type: modal, speeds: [0]}]
         parse_case(bad)
 
 
-def test_generic_analyses_keep_their_keys():
+def test_periodic_analysis_keys_and_defaults():
     text = QUICKSTART.read_text() + (
         "  - {name: cont, type: continuation, speed_range: [10.0, 100.0], ds: 10.0,\n"
         "     excitation_frequencies: [50.0], outputs: [bearing.left.x, rotor.node3.y],\n"
@@ -158,9 +158,11 @@ def test_generic_analyses_keep_their_keys():
         "     foil_damping_frequency: null}\n")
     a = parse_case(text).analysis("cont")
     assert (a.type, a.speed_range, a.ds, a.outputs) == (
-        "continuation", [10.0, 100.0], 10.0, ["bearing.left.x", "rotor.node3.y"])
-    assert "foil_damping_frequency" not in a.options      # null: the runner's default
-    assert a.options["modulation"]["right"] == {"phase_c": [[0, 1], [1, 0]]}
+        "continuation", (10.0, 100.0), 10.0, ("bearing.left.x", "rotor.node3.y"))
+    assert a.foil_damping_frequency is None               # null: the default
+    assert a.modulation["right"] == {"phase_c": [[0, 1], [1, 0]]}
+    assert (a.ncol, a.ntst, a.max_steps, a.form) == (6, "auto", 400, "forced")
+    assert list(a.delta_values) == [0.3] and list(a.excitation_frequency_values) == [50.0]
     with pytest.raises(CaseError, match=r"^analyses\[3\]\.outputs\[0\]: no rotor bearing "
                                         r"named 'lft'.*did you mean 'bearing\.left\.x'\?"):
         parse_case(text.replace("bearing.left.x", "bearing.lft.x"))

@@ -1,12 +1,16 @@
-"""Coefficient tables, HDF5 layout and speed interpolants (gfb_casadi.analysis.coefficients)."""
+"""Coefficient tables: the one K, C type over speed (models/bearings/coefficients.py), a
+foil bearing's table from the case (case/build.py), and the HDF5 layout of the
+coefficient analyses (analysis/coefficients.py)."""
 from types import SimpleNamespace as NS
 
+import casadi as ca
 import h5py
 import numpy as np
 import pytest
 
 from gfb_casadi.analysis import coefficients as co
-from gfb_casadi.case.specs import FoilModelOptions
+from gfb_casadi.case import FoilModelOptions, build
+from gfb_casadi.models.bearings.coefficients import CoefficientTable
 from gfb_casadi.models.bearings.foil.static import FoilBearing
 
 R, L, C, CHI, P0 = 0.015, 0.03, 31.06e-6, np.pi / 2, 1e5
@@ -37,7 +41,7 @@ class Ctx:
 def test_bump_stiffness_gives_the_same_compliance():
     """alpha_f = p0 / (k_f c): k_f = p0 / c is alpha_f = 1."""
     s = spec(compliance=None, bump_stiffness=P0 / C, loss_factor=0.1)
-    assert abs(co.compliance_of(s) - 1.0) < 1e-12
+    assert abs(build.compliance_of(s) - 1.0) < 1e-12
 
 
 def test_interpolant_reproduces_nodes_cubics_and_holds_outside():
@@ -47,36 +51,55 @@ def test_interpolant_reproduces_nodes_cubics_and_holds_outside():
     f = lambda w: 1e5 * (1 + (w / 1000) ** 3)
     K = np.stack([np.array([[1.0, -2.0], [3.0, 4.0]]) * f(w) for w in sp])
     Cm = np.stack([np.array([[5.0, 6.0], [-7.0, 8.0]]) * f(w) / 1e3 for w in sp])
-    fun = co.coefficient_interpolant(sp, K, Cm)
+    table = CoefficientTable(sp, K, Cm, "bspline")
     for i in (0, 4, 9):
-        Ki, Ci = fun(sp[i])
-        assert np.allclose(np.array(Ki), K[i], rtol=1e-12)
-        assert np.allclose(np.array(Ci), Cm[i], rtol=1e-12)
-    Km, _ = fun(550.0)
-    assert np.allclose(np.array(Km), np.array([[1.0, -2.0], [3.0, 4.0]]) * f(550.0), rtol=1e-3)
-    Klo, _ = fun(10.0)
-    assert np.allclose(np.array(Klo), K[0])
+        Ki, Ci = table.at(sp[i])
+        assert np.allclose(Ki, K[i], rtol=1e-12)
+        assert np.allclose(Ci, Cm[i], rtol=1e-12)
+    Km, _ = table.at(550.0)
+    assert np.allclose(Km, np.array([[1.0, -2.0], [3.0, 4.0]]) * f(550.0), rtol=1e-3)
+    Klo, _ = table.at(10.0)
+    assert np.allclose(Klo, K[0])
+    s = ca.SX.sym("s")                  # the CasADi form is the same
+    fun = ca.Function("f", [s], list(table.symbolic(s)))
+    assert np.allclose(np.array(fun(550.0)[0]), Km, rtol=1e-14)
 
 
-def test_foil_coefficient_function_matches_the_model_in_si():
+def test_linear_table_interpolates_linearly_and_holds_outside():
+    K = np.array([[[1.0e6, 0], [0, 2.0e6]], [[3.0e6, 1.0e5], [0, 4.0e6]]])
+    table = CoefficientTable([100.0, 300.0], K, np.zeros((2, 2, 2)), "linear")
+    np.testing.assert_allclose(table.at(200.0)[0], [[2.0e6, 0.5e5], [0, 3.0e6]])
+    np.testing.assert_allclose(table.at(0.0)[0], K[0])
+    np.testing.assert_allclose(table.at(1e4)[0], K[1])
+    s = ca.SX.sym("s")
+    fun = ca.Function("f", [s], list(table.symbolic(s)))
+    for w in (0.0, 150.0, 260.0, 1e4):
+        np.testing.assert_allclose(np.array(fun(w)[0]), table.at(w)[0], rtol=1e-15)
+    with pytest.raises(ValueError, match="ascending"):
+        CoefficientTable([300.0, 100.0], K, K)
+    with pytest.raises(ValueError, match="non-finite"):
+        CoefficientTable([100.0, 300.0], K * np.nan, K)
+
+
+def test_foil_table_matches_the_model_in_si():
     """At a tabulated speed the interpolant equals the model's coefficients converted by
     K = K_bar p0 R^2 / c and C = C_bar p0 R^2 / (c Omega) (2.2.42)-(2.2.43)."""
     s = spec()
-    b = co.bearing_from_spec(s)
+    b = build.foil_bearing(s)
     W = 0.5 * P0 * R ** 2                     # W_bar = 0.5, 11.25 N
     speeds = np.array([0.0, 4000.0, 6000.0, 8000.0, 12000.0])
-    fun = co.foil_coefficient_function(s, W, speeds)
+    table = build.foil_table(s, W, speeds)
     w = 6000.0
     ref = b.coefficients(0.5, b.bearing_number(w))
-    K, Cd = fun(w)
+    K, Cd = table.at(w)
     assert np.allclose(K, ref.K * P0 * R ** 2 / C, rtol=1e-8)
     assert np.allclose(Cd, ref.C * P0 * R ** 2 / (C * w), rtol=1e-8)
-    K0, _ = fun(0.0)                          # below the table: held at the lowest speed
-    assert np.allclose(K0, fun(4000.0)[0])
+    K0, _ = table.at(0.0)                     # below the table: held at the lowest speed
+    assert np.allclose(K0, table.at(4000.0)[0])
 
 
 def test_run_coefficients_writes_the_table_layout():
-    """DESIGN section 6 layout; the stored values are the model's own."""
+    """The documented layout; the stored values are the model's own."""
     s = spec()
     a = NS(name="coeffs", type="coefficients", bearing="gfb1", load=0.5, load_newton=None,
            bearing_numbers=(1.0, 2.0), speeds=None, compliances=(0.0, 1.0), whirl_ratio=1.0)

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from gfb_casadi import cli
-from gfb_casadi.analysis.equilibrium import build_system, initial_guess
+from gfb_casadi.analysis.equilibrium import initial_guess
 from gfb_casadi.case import load_case, parse_case
 from gfb_casadi.io.export import PARAM_NAMES, ExportError, export_case
 from gfb_casadi.run import RunContext
@@ -72,10 +72,9 @@ analyses:
 
 def python_system(case, spec=None):
     """The case's system evaluated by CasADi's virtual machine (no generated C)."""
-    from gfb_casadi.analysis.transient import unbalances_of
     ctx = RunContext(case, ".", quiet=True)
-    unb = unbalances_of(ctx, spec) if spec is not None else []
-    system = build_system(ctx, spec, unbalances=unb)
+    unb = ctx.unbalances(spec) if spec is not None else []
+    system = ctx.system(spec, unbalances=unb)
     system.compiled = False
     return system
 

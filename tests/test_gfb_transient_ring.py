@@ -217,6 +217,7 @@ def test_forced_and_oscillator_forms_have_the_same_multipliers():
     from gfb_casadi.analysis.equilibrium import solve_equilibrium
     from gfb_casadi.continuation import solve_periodic
     from gfb_casadi.continuation.bifurcation import nontrivial
+    from gfb_casadi.analysis.periodic import model as pm
 
     sys_ = excited_system("t_ring_osc", dh=0.03)
     speed, wex = 3000.0, 700.0
@@ -224,13 +225,13 @@ def test_forced_and_oscillator_forms_have_the_same_multipliers():
     assert eq.success
     p = sys_.params(speed, 0.0, 0.0, 1.0, wex, 1.0)
     params = dict(zip(sys_.param_names, p))
-    forced = sys_.problem("forced", compile=False)
+    forced = pm.system_problem(sys_, "forced", compile=False)
     period = 2 * np.pi / p[4]
     n_time = 40
     guess = np.repeat(eq.state[None], n_time, axis=0)
     o1 = solve_periodic(forced, guess, params, ntst=32, ncol=4)
     assert o1.success, o1.message
-    osc = sys_.problem("oscillator", compile=False)
+    osc = pm.system_problem(sys_, "oscillator", compile=False)
     ph = 2 * np.pi * np.arange(n_time) / n_time
     g2 = np.hstack([o1.state[np.linspace(0, len(o1.state) - 1, n_time).astype(int)],
                     np.sin(ph)[:, None], np.cos(ph)[:, None]])
@@ -363,7 +364,7 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
         assert g["threshold_speed"].shape == (2, 1) and g.attrs["model"] == "nonlinear"
         # delta 0: the excited job is the unexcited one
         assert g["threshold_speed"][0, 0] == pytest.approx(base, rel=1e-9)
-    system = pm.build_model(pm.nonlinear_model_data(ctx, {})).system
+    system = pm.build_model(pm.nonlinear_model_data(ctx, case.analysis("map"))).system
 
     def max_real(speed):
         eq = solve_equilibrium(system, speed)

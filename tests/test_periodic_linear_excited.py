@@ -14,6 +14,8 @@ engine thresholds vs exact and independent results.
    give the same threshold with excitation, and without it the threshold equals the
    speed where the linear system's eigenvalues cross the imaginary axis.
 """
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -21,8 +23,7 @@ from scipy.optimize import brentq
 
 from gfb_casadi.analysis.periodic import model as pm
 from gfb_casadi.analysis.periodic.branch import branch_job
-from gfb_casadi.models.linear_excited import (CoefficientTable, ExcitedBearing,
-                                              LinearExcitedRotor)
+from gfb_casadi.models.bearings.coefficients import CoefficientTable
 
 MASS, K_B, C_B, Q1 = 1.0, 1.0e4, 2.0, 0.1        # kg, N/m, N s/m, N/m per rad/s
 OMEGA_TH = C_B * np.sqrt(K_B / MASS) / Q1         # 2000 rad/s
@@ -41,7 +42,7 @@ def point_mass_data():
            "phase_k": np.zeros((2, 2)), "phase_c": np.zeros((2, 2))}
     return {"M": M, "K": Kr, "C": Cr, "G": np.zeros((4, 4)), "T": None, "master_dofs": None,
             "static_load": np.array([0.0, -9.81 * MASS, 0.0, 0.0]),
-            "bearings": [{"name": "b", "node": 0, "speeds": speeds, "K": K, "C": C,
+            "bearings": [{"name": "b", "node": 0, "table": CoefficientTable(speeds, K, C),
                           "modulation": mod}],
             "length_scale": 1e-5, "time_scale": 1e-2}
 
@@ -96,7 +97,9 @@ def thesis_data(tmp_path_factory):
     from pathlib import Path
     case = load_case(Path(__file__).parents[1] / "cases" / "thesis_stability_fig431.yaml")
     ctx = RunContext(case, tmp_path_factory.mktemp("pm"), quiet=True)
-    return pm.model_data(ctx, {"speed_range": [9500.0, 12000.0], "table_points": 6})
+    spec = dataclasses.replace(case.analysis("branches_d02"), speed_range=(9500.0, 12000.0),
+                               table_points=6)
+    return pm.model_data(ctx, spec)
 
 
 def eigen_threshold(data):
@@ -108,7 +111,7 @@ def eigen_threshold(data):
     def growth(speed):
         Kb, Cb = np.zeros((n, n)), np.zeros((n, n))
         for b in model.bearings:
-            K0, C0 = b.table.numeric(speed)
+            K0, C0 = b.table.at(speed)
             Tb = model.journal_rows(b.node)
             Kb += Tb.T @ K0 @ Tb
             Cb += Tb.T @ C0 @ Tb

@@ -7,11 +7,13 @@ import h5py
 import numpy as np
 
 from gfb_casadi.analysis.periodic import branch as periodic_branch, runner as periodic
+from gfb_casadi.case import ContinuationSpec
 
 from test_periodic_linear_excited import point_mass_data
 
-OPTIONS = {"speed_range": [1000.0, 3000.0], "excitation_frequencies": [120.0, 150.0, 190.0],
-           "deltas": [0.3], "ds": 200.0, "ntst": 12, "ncol": 4, "outputs": ["bearing.b.x"]}
+SPEC = ContinuationSpec(name="cont", type="continuation", speed_range=(1000.0, 3000.0),
+                        excitation_frequencies=(120.0, 150.0, 190.0), deltas=(0.3,),
+                        ds=200.0, ntst=12, ncol=4, outputs=("bearing.b.x",))
 
 
 def _run(path, monkeypatch, resume, calls):
@@ -25,7 +27,7 @@ def _run(path, monkeypatch, resume, calls):
     monkeypatch.setattr(periodic, "branch_job", counted)
     ctx = types.SimpleNamespace(log=lambda line: None, jobs=1, scheduler=None,
                                 resume=resume, rotor_bearings=[types.SimpleNamespace(name="b")])
-    spec = types.SimpleNamespace(name="cont", options=dict(OPTIONS))
+    spec = SPEC
     with h5py.File(path, "a") as f:
         g = f.require_group("cont")
         ok = periodic.run_continuation(ctx, spec, g)

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from gfb_casadi import cli, run
-from gfb_casadi.case import load_case, parse_case
+from gfb_casadi.case import build, load_case, parse_case
+from gfb_casadi.models.bearings.coefficients import CoefficientTable
 from gfb_casadi.analysis import modal
 from gfb_casadi.models.rotor import reduction
 
@@ -127,17 +128,16 @@ analyses:
 
 
 def test_foil_bearing_gets_static_reaction_as_load(tmp_path, monkeypatch):
-    """The wiring only: the foil coefficient function (another module) is replaced by a
-    recorder, so this checks which load and speeds run.py hands over."""
+    """The wiring only: the foil table (case/build.py) is replaced by a recorder, so this
+    checks which load and speeds run.py hands over."""
     calls = []
 
-    def foil_coefficient_function(spec, load_newton, speeds):
+    def foil_table(spec, load_newton, speeds):
         calls.append((spec.name, load_newton, tuple(speeds)))
-        return lambda speed: (np.eye(2) * 1e6 * (1 + speed / 1000.0), np.eye(2) * 10.0)
+        return CoefficientTable(speeds, [np.eye(2) * 1e6 * (1 + s / 1000.0) for s in speeds],
+                                [np.eye(2) * 10.0] * len(speeds), "linear")
 
-    fake = types.ModuleType("gfb_casadi.analysis.coefficients")
-    fake.foil_coefficient_function = foil_coefficient_function
-    monkeypatch.setitem(sys.modules, "gfb_casadi.analysis.coefficients", fake)
+    monkeypatch.setattr(build, "foil_table", foil_table)
     ctx = run.RunContext(parse_case(FOIL_ROTOR), tmp_path, quiet=True)
     model = ctx.rotor()
     # statics by hand: rigid-body moment balance of the pinned-pinned rotor (a beam on
@@ -193,13 +193,11 @@ def test_overdamped_modes_left_out(tmp_path):
 
 def test_foil_table_on_a_coarse_grid_for_long_sweeps(tmp_path, monkeypatch):
     calls = []
-    fake = types.ModuleType("gfb_casadi.analysis.coefficients")
-    fake.foil_coefficient_function = lambda spec, load, speeds: calls.append(
-        np.array(speeds)) or (lambda s: (np.eye(2), np.eye(2)))
-    monkeypatch.setitem(sys.modules, "gfb_casadi.analysis.coefficients", fake)
+    monkeypatch.setattr(build, "foil_table", lambda spec, load, speeds: calls.append(
+        np.array(speeds)) or CoefficientTable.constant(np.eye(2), np.eye(2)))
     ctx = run.RunContext(parse_case(FOIL_ROTOR), tmp_path, quiet=True)
     ctx.bearing_coefficients(np.linspace(100.0, 2000.0, 200))
-    np.testing.assert_allclose(calls[0], np.linspace(100.0, 2000.0, run.FOIL_TABLE_POINTS))
+    np.testing.assert_allclose(calls[0], np.linspace(100.0, 2000.0, build.FOIL_TABLE_POINTS))
     # the two reactions carry the whole weight
     total = ctx.bearing_load("gfb1") + ctx.bearing_load("lin")
     assert total == pytest.approx(9.81 * ctx.rotor().total_mass, rel=1e-10)
@@ -218,7 +216,6 @@ def test_resume_refuses_a_different_case(tmp_path, capsys):
 def test_campbell_on_real_foil_bearings_matches_direct_assembly(tmp_path):
     """Rotor on the real foil-bearing coefficient tables (coarse mesh, few speeds): the
     runner's result equals modal.campbell on the same tables built by hand."""
-    from gfb_casadi.analysis.coefficients import foil_coefficient_function
     from gfb_casadi.models.rotor import BearingCoefficients
     text = FOIL_ROTOR.replace("    foil: {compliance: 1.0, loss_factor: 0.1}\n",
                               "    foil: {compliance: 1.0, loss_factor: 0.1}\n"
@@ -232,8 +229,7 @@ def test_campbell_on_real_foil_bearings_matches_direct_assembly(tmp_path):
     ctx = run.RunContext(case, tmp_path, quiet=True)
     speeds = np.linspace(1500.0, 3000.0, 4)
     load = ctx.static_reactions()[0]
-    foil = BearingCoefficients(1, foil_coefficient_function(case.bearing("gfb1"), load,
-                                                            speeds))
+    foil = BearingCoefficients(1, build.foil_table(case.bearing("gfb1"), load, speeds).at)
     lin = BearingCoefficients(5, lambda s: (np.eye(2) * 1e6, np.zeros((2, 2))))
     ref = modal.campbell(ctx.rotor(), [foil, lin], speeds, 4)
     with h5py.File(tmp_path / "foilrotor.h5", "r") as f:

@@ -12,18 +12,8 @@ foil bearings' dynamic coefficients from the transient model (thesis 2.1, 3.1, F
 * :func:`foil_coefficients` -- ``K + i nu C = -F0/c (C_b (i nu I - A_b)^-1 B_b + D_b)`` of a
   foil bearing's internal states about the equilibrium, at any whirl frequency ``nu``.
 
-Case analysis ``type: equilibrium`` (keys read by :func:`run_equilibrium`)::
-
-    - name: eq
-      type: equilibrium
-      speeds: [500.0]              # rad/s, required
-      modes: 6                     # rotor modes reported per speed (default 6)
-      bearing_model: reduced       # reduced (Galerkin, default) | full (2-D, n_z/2 on the half)
-      whirl_frequencies: [500.0]   # rad/s for the coefficients; default: synchronous
-      foil_damping_frequency: null # rad/s of the loss factor's viscous equivalent; default synchronous
-      compare_linear: false        # also modal analysis of the full and the reduced rotor on the
-                                   # bearings' linear coefficients (ctx.bearing_coefficients), Fig 4.1.4c
-      rotor_fraction: 0.4          # eigenvectors with at least this share in the rotor are rotor modes
+The runner of ``type: equilibrium`` is :func:`run_equilibrium` (its keys:
+:class:`gfb_casadi.case.schema.analyses.EquilibriumSpec`).
 """
 from __future__ import annotations
 
@@ -35,7 +25,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from gfb_casadi.models.bearings.foil.transient import TransientGFB
-from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem, Unbalance
+from gfb_casadi.models.system import FoilBearing, RotorBearingSystem
 
 
 # --------------------------------------------------------------------------- equilibrium
@@ -96,10 +86,7 @@ def initial_guess(system: RotorBearingSystem, speed: float) -> np.ndarray:
             y[off:off + m.n_state] = s
             journals[i] = xy * m.clearance
         else:
-            K = np.asarray(b.stiffness, float)
-            K = K if K.ndim == 2 else np.array([[np.interp(speed, b.speeds, K[:, r, c])
-                                                 for c in range(2)] for r in range(2)])
-            journals[i] = -np.linalg.solve(K, R[i])
+            journals[i] = -np.linalg.solve(b.table.at(speed)[0], R[i])
     n = system.n
     y[:n] = _held_deflection(system, system.static_load, journals)[0] / system.length_scale
     return y
@@ -215,47 +202,6 @@ def foil_coefficients(system: RotorBearingSystem, eq: Equilibrium, index: int,
     return np.array(Ks), np.array(Cs)
 
 
-# --------------------------------------------------------------------------- case -> system
-
-def transient_bearing(spec, model: str = "reduced") -> TransientGFB:
-    """TransientGFB of a case's foil-bearing spec (``type: foil``)."""
-    g, gas, foil, mesh, opt = spec.geometry, spec.gas, spec.foil, spec.mesh, spec.model
-    alpha = foil.compliance
-    if alpha is None:
-        alpha = gas.ambient_pressure / (foil.bump_stiffness * g.clearance)
-    return TransientGFB(radius=g.radius, length=g.length, clearance=g.clearance,
-                        foil_start_angle=g.foil_start_angle, ambient_pressure=gas.ambient_pressure,
-                        viscosity=gas.viscosity, compliance=alpha, loss_factor=foil.loss_factor,
-                        n_theta=mesh.n_theta, n_z=max(1, (mesh.n_z + 1) // 2), model=model,
-                        axial_shape=opt.axial_shape, couette=opt.couette,
-                        subambient_forces=opt.subambient_forces, clamp_width=opt.clamp_width)
-
-
-def _opt(spec, key, default=None):
-    opts = getattr(spec, "options", {}) or {}
-    return opts.get(key, default)
-
-
-def build_system(ctx, spec, unbalances=()) -> RotorBearingSystem:
-    """The case's (reduced, if the case says so) rotor on its bearings, with gravity."""
-    full = ctx.rotor()
-    rotor = ctx.reduced_rotor() or full
-    T = getattr(rotor, "T", None)
-    g = ctx.case.rotor.gravity
-    load = full.gravity_load(g) if T is None else T.T @ full.gravity_load(g)
-    model = _opt(spec, "bearing_model", "reduced")
-    bearings = []
-    for b in ctx.rotor_bearings:
-        if b.type == "foil":
-            bearings.append(FoilBearing(b.name, b.node, transient_bearing(b, model)))
-        else:
-            bearings.append(LinearBearing(b.name, b.node, b.stiffness, b.damping, b.speeds))
-    name = "sys_" + "".join(ch if ch.isalnum() else "_" for ch in ctx.case.name)
-    return RotorBearingSystem(rotor, bearings, static_load=load, unbalances=unbalances,
-                              foil_damping_frequency=_opt(spec, "foil_damping_frequency"),
-                              name=name[:40])
-
-
 def threshold_speed(speeds, max_real, refine=None) -> float:
     """First speed (rad/s) where the largest real part crosses zero upwards (linear
     interpolation between the bracketing speeds; with ``refine``, a callable speed ->
@@ -298,12 +244,10 @@ def _linear_modes(ctx, group, speeds, n_modes):
 def run_equilibrium(ctx, spec, group) -> bool:
     """Runner of ``type: equilibrium`` (keys in the module docstring)."""
     from gfb_casadi.io.results import write_dataset
-    speeds = np.asarray(_opt(spec, "speeds", []), float)
-    if speeds.size == 0:
-        raise ValueError(f"analysis {spec.name}: 'speeds' (rad/s) is required")
-    n_modes = int(_opt(spec, "modes", 6))
-    whirl = _opt(spec, "whirl_frequencies")
-    system = build_system(ctx, spec)
+    speeds = np.asarray(spec.speeds, float)
+    n_modes = spec.modes
+    whirl = spec.whirl_frequencies
+    system = ctx.system(spec)
     ctx.log(f"{spec.name}: {system.n_state} states ({system.n} rotor coordinates, "
             f"{len(system.bearings)} bearings)")
     nb, ns = len(system.bearings), len(speeds)
@@ -327,7 +271,7 @@ def run_equilibrium(ctx, spec, group) -> bool:
             continue
         y0 = eq.state
         states[k], journals[k], forces[k] = eq.state * system.state_scale, eq.journals, eq.forces
-        lin = linearise(system, eq, threshold=float(_opt(spec, "rotor_fraction", 0.4)), n_modes=n_modes)
+        lin = linearise(system, eq, threshold=spec.rotor_fraction, n_modes=n_modes)
         max_re[k] = lin.eigenvalues.real.max()
         m = len(lin.mode_eigenvalues)
         lam[k, :m], wd[k, :m], dec[k, :m], zeta[k, :m], share[k, :m] = (
@@ -359,7 +303,7 @@ def run_equilibrium(ctx, spec, group) -> bool:
         ctx.log(f"{spec.name}: onset of instability at {thr:.5g} rad/s")
     write_dataset(group, "rotor_fraction", share, "1", "share of the eigenvector in the rotor "
                   "coordinates (dimensionless state scaling)", dims=["speed", "mode"])
-    if _opt(spec, "compare_linear", False):
+    if spec.compare_linear:
         _linear_modes(ctx, group, speeds, n_modes)
     if foils:
         write_dataset(group, "whirl_frequency", np.asarray(whirl if whirl is not None else [np.nan], float),

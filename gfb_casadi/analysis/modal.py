@@ -24,7 +24,8 @@ import numpy as np
 import scipy.linalg
 
 from gfb_casadi.models.rotor import (N_DOF_NODE, X, Y, BearingCoefficients,  # noqa: F401
-                                     basis, constant_bearing, system_matrices)
+                                     basis, constant_bearing, iso1940_unbalance,
+                                     system_matrices)
 
 
 # --------------------------------------------------------------------------- eigen
@@ -84,7 +85,12 @@ def whirl_fraction(shapes: np.ndarray) -> np.ndarray:
 
 
 REAL_TOL = 1e-7   # |Im lambda| <= REAL_TOL |lambda|: a real (overdamped) eigenvalue
-OVERDAMPED_RATIO = 0.999   # pairs damped at least this much count as overdamped
+# Pairs damped at least this much count as overdamped: with Rayleigh beta > 0 the stiff
+# high-order element modes are overdamped, and at speed the gyroscopic coupling gives
+# their real eigenvalue pairs a small imaginary part (zeta = 1 - 1e-5), which would
+# otherwise sort them first by damped frequency.
+OVERDAMPED_RATIO = 0.999
+NEUTRAL_TOL = 1e-6   # log decrements above -1e-6 count as neutral (round-off of undamped modes)
 PAIR_TOL = 1e-6   # |lambda_i - lambda_j| <= PAIR_TOL |lambda_i|: a degenerate pair
 
 
@@ -209,7 +215,7 @@ def critical_speeds(speeds: np.ndarray, damped_frequency: np.ndarray,
 
 
 def campbell(model, bearings: Sequence[BearingCoefficients], speeds: Sequence[float],
-             n_modes: int, neutral_tol: float = 1e-6) -> CampbellResult:
+             n_modes: int, neutral_tol: float = NEUTRAL_TOL) -> CampbellResult:
     """Eigen-analysis over ``speeds`` [rad/s] (ascending), ``n_modes`` modes each.
 
     A mode counts as unstable when its log decrement is below ``-neutral_tol`` (so that
@@ -223,11 +229,24 @@ def campbell(model, bearings: Sequence[BearingCoefficients], speeds: Sequence[fl
         n = len(r.damped_frequency)
         wd[i, :n], dec[i, :n], zeta[i, :n] = r.damped_frequency, r.log_decrement, r.damping_ratio
         ff[i, :n], fwd[i, :n] = r.forward_fraction, r.forward
-    least = np.nanmin(dec, axis=1) + neutral_tol
-    down = _zero_crossings(speeds, least, direction=-1)
-    threshold = down[0] if down else None
+    threshold = threshold_speed(speeds, dec, neutral_tol)
     return CampbellResult(speeds, wd, dec, zeta, fwd, ff, critical_speeds(speeds, wd, fwd),
-                          threshold, bool(least[0] < 0))
+                          None if np.isnan(threshold) else threshold,
+                          bool(_least(dec, neutral_tol)[0] < 0))
+
+
+def _least(log_decrement, neutral_tol):
+    """(n_speed,) smallest log decrement over the modes (+inf where none) + neutral_tol."""
+    finite = np.where(np.isfinite(log_decrement), log_decrement, np.inf)
+    return np.min(finite, axis=1) + neutral_tol
+
+
+def threshold_speed(speeds, log_decrement, neutral_tol: float = NEUTRAL_TOL) -> float:
+    """First speed (rad/s) where the smallest log decrement (n_speed, n_mode) crosses
+    ``-neutral_tol`` downwards, interpolated linearly; NaN if it does not in the range."""
+    down = _zero_crossings(np.asarray(speeds, float), _least(log_decrement, neutral_tol),
+                           direction=-1)
+    return down[0] if down else float("nan")
 
 
 # --------------------------------------------------------------------------- unbalance
@@ -263,12 +282,3 @@ def unbalance_response(model, bearings: Sequence[BearingCoefficients],
         q = scipy.linalg.solve(k - s**2 * m + 1j * s * d, s**2 * f)
         out[i] = q if t is None else t @ q
     return out
-
-
-def iso1940_unbalance(grade_mm_per_s: float, rotor_mass: float, service_speed: float) -> float:
-    """Permissible residual unbalance m*e [kg m] of ISO 1940-1 balance grade G
-    [mm/s] for a rotor of mass [kg] at its maximum service speed [rad/s]:
-    e_per = G / Omega (G in m/s), U = m e_per."""
-    if service_speed <= 0:
-        raise ValueError("service_speed must be > 0 rad/s")
-    return rotor_mass * grade_mm_per_s * 1e-3 / service_speed

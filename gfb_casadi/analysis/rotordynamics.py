@@ -18,20 +18,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from gfb_casadi.analysis import modal
+from gfb_casadi.analysis.modal import NEUTRAL_TOL, OVERDAMPED_RATIO as OVERDAMPED
+from gfb_casadi.conventions import N_DOF_NODE
 from gfb_casadi.io.results import write_dataset
 
-N_DOF_NODE = 4
 WHIRL_TOL = 1e-6     # |forward_fraction - 0.5| below this: planar mode, whirl 0
-# Modes with a damping ratio at least this are left out as overdamped: with Rayleigh
-# beta > 0 the stiff high-order element modes are overdamped, and at speed the gyroscopic
-# coupling gives their real eigenvalue pairs a small imaginary part (zeta = 1 - 1e-5),
-# which would otherwise sort them first by damped frequency.
-OVERDAMPED = 0.999
 
 
 def _modes_at(ctx, spec, speeds, bearings, model):
     """Eigen-analysis at each speed, padded to spec.modes with NaN."""
-    from gfb_casadi.analysis import modal
     n, m = len(speeds), spec.modes
     out = {"eigenvalues": np.full((n, m), np.nan + 0j), "whirl": np.zeros((n, m), np.int8),
            "forward": np.zeros((n, m), bool)}
@@ -110,7 +106,6 @@ def run_modal(ctx, spec, group) -> bool:
 
 def _frequencies(model, bearings, speed, m):
     """The first m damped natural frequencies, overdamped modes left out."""
-    from gfb_casadi.analysis import modal
     r = modal.eigen(model, bearings, float(speed), model.M.shape[0])
     return r.damped_frequency[r.damping_ratio < OVERDAMPED][:m]
 
@@ -140,24 +135,8 @@ def _write_reduction_error(ctx, spec, sub, model, reduced, speeds, bearings):
             f"frequency error {100 * worst:.3g} %")
 
 
-NEUTRAL_TOL = 1e-6   # log decrements above -1e-6 count as neutral (round-off of undamped modes)
-
-
-def _threshold(speeds, log_decrement):
-    """First speed where the least log decrement crosses -NEUTRAL_TOL downwards
-    (interpolated); NaN if it does not within the range."""
-    least = np.nanmin(np.where(np.isfinite(log_decrement), log_decrement, np.inf), axis=1)
-    least = least + NEUTRAL_TOL
-    for i in range(len(speeds) - 1):
-        a, b = least[i], least[i + 1]
-        if np.isfinite(a) and np.isfinite(b) and a > 0 >= b:
-            return float(speeds[i] + (speeds[i + 1] - speeds[i]) * a / (a - b))
-    return np.nan
-
-
 def run_campbell(ctx, spec, group) -> bool:
     """Damped natural frequencies vs speed, critical speeds and the threshold speed."""
-    from gfb_casadi.analysis import modal
     model = ctx.rotor()
     speeds = _speeds_of(spec)
     bearings = ctx.bearing_coefficients(speeds)
@@ -167,7 +146,7 @@ def run_campbell(ctx, spec, group) -> bool:
     write_dataset(group, "critical_speeds", np.asarray(crit, dtype=float), "rad/s",
                   "speeds where a forward-whirl frequency crosses the synchronous line",
                   dims=["critical_speeds"])
-    threshold = _threshold(speeds, out["log_decrement"])
+    threshold = modal.threshold_speed(speeds, out["log_decrement"])
     write_dataset(group, "threshold_speed", threshold, "rad/s",
                   "lowest speed where a mode's log decrement turns negative "
                   "(NaN: stable over the range)")
@@ -179,24 +158,12 @@ def run_campbell(ctx, spec, group) -> bool:
     return bool(np.isfinite(out["damped_frequency"][:, 0]).all())
 
 
-def unbalance_list(ctx, spec) -> list:
-    """``(node, mass_eccentricity kg m, phase rad)`` of the spec; an ISO 1940 grade gives
-    U = m_rotor G / service_speed at ``spec.node`` (m_rotor the whole rotor's mass)."""
-    if spec.unbalances is not None:
-        return [(u.node, u.mass_eccentricity, u.phase) for u in spec.unbalances]
-    from gfb_casadi.analysis import modal
-    model = ctx.rotor()
-    me = modal.iso1940_unbalance(spec.iso_grade, model.total_mass, spec.service_speed)
-    return [(spec.node, me, 0.0)]
-
-
 def run_unbalance(ctx, spec, group) -> bool:
     """Synchronous response amplitude and phase at the output nodes vs speed."""
-    from gfb_casadi.analysis import modal
     model = ctx.rotor()
     speeds = _speeds_of(spec)
     bearings = ctx.bearing_coefficients(speeds)
-    unb = unbalance_list(ctx, spec)
+    unb = ctx.unbalances(spec)
     chunks = np.array_split(np.arange(len(speeds)), min(10, len(speeds)))
     q = np.zeros((len(speeds), model.ndof), dtype=complex)
     for k, idx in enumerate(chunks):

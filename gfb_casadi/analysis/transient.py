@@ -9,27 +9,8 @@ scipy's finite-difference Jacobian.
 equilibrium (:mod:`gfb_casadi.analysis.equilibrium`); :func:`envelope` turns a sampled
 response into amplitudes per shaft revolution.
 
-Case analysis ``type: transient`` (keys read by :func:`run_transient`)::
-
-    - name: runup
-      type: transient
-      mode: run_up              # run_up | constant_speed | initial_value
-      speed_range: [200, 2500]  # rad/s (run_up)
-      acceleration: 500.0       # rad/s^2 (run_up)
-      speed: 500.0              # rad/s (constant_speed, initial_value)
-      revolutions: 50           # shaft revolutions simulated (constant_speed, initial_value)
-      iso_grade: 1.0            # ISO 1940 G (mm/s) with service_speed (rad/s) and node, or
-      service_speed: 2500.0     #   unbalances: [{node, mass_eccentricity, phase}] (kg m, rad)
-      node: 11
-      initial_displacement: {node: 5, x: 1.0e-6, y: 0.0}   # m, added to the equilibrium (initial_value)
-      output_nodes: [5, 23]     # default: the bearing nodes
-      samples_per_revolution: 32
-      method: cvodes            # cvodes (default) | BDF | Radau
-      rtol: 1.0e-6
-      atol: 1.0e-8              # on the dimensionless states
-      bearing_model: reduced    # reduced | full
-      compare_linear: true      # also the linear response of the full and the reduced rotor
-                                # on the bearings' linear coefficients (thesis Fig 4.1.4a,b)
+The runner of ``type: transient`` is :func:`run_transient` (its keys:
+:class:`gfb_casadi.case.schema.analyses.TransientSpec`).
 """
 from __future__ import annotations
 
@@ -40,8 +21,8 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from gfb_casadi.analysis.equilibrium import _opt, build_system, solve_equilibrium
-from gfb_casadi.models.system import RotorBearingSystem, Unbalance
+from gfb_casadi.analysis.equilibrium import solve_equilibrium
+from gfb_casadi.models.system import RotorBearingSystem
 
 
 @dataclass
@@ -168,18 +149,6 @@ def envelope(speed, disp, samples_per_rev):
 
 # --------------------------------------------------------------------------- runner
 
-def unbalances_of(ctx, spec):
-    """Unbalance list from ``unbalances`` or ``iso_grade``/``service_speed``/``node``
-    (U = m_rotor G / service_speed, as the linear ``unbalance`` analysis)."""
-    if _opt(spec, "unbalances") is not None:
-        return [Unbalance(int(u["node"]), float(u["mass_eccentricity"]), float(u.get("phase", 0.0)))
-                for u in _opt(spec, "unbalances")]
-    if _opt(spec, "iso_grade") is None:
-        return []
-    me = ctx.rotor().total_mass * float(_opt(spec, "iso_grade")) * 1e-3 / float(_opt(spec, "service_speed"))
-    return [Unbalance(int(_opt(spec, "node")), me, 0.0)]
-
-
 def _linear_responses(ctx, nodes, speeds, unb):
     """(full, reduced) linear unbalance response amplitudes (n_speed, n_node, 2) m on the
     bearings' linear coefficients (ctx.bearing_coefficients), NaN where unavailable."""
@@ -196,30 +165,27 @@ def _linear_responses(ctx, nodes, speeds, unb):
 def run_transient(ctx, spec, group) -> bool:
     """Runner of ``type: transient`` (keys in the module docstring)."""
     from gfb_casadi.io.results import write_dataset
-    unb = unbalances_of(ctx, spec)
-    system = build_system(ctx, spec, unbalances=unb)
-    mode = _opt(spec, "mode", "run_up")
-    spr = int(_opt(spec, "samples_per_revolution", 32))
-    kw = dict(method=_opt(spec, "method", "cvodes"), rtol=float(_opt(spec, "rtol", 1e-6)),
-              atol=float(_opt(spec, "atol", 1e-8)))
-    nodes = [int(n) for n in _opt(spec, "output_nodes", [b.node for b in system.bearings])]
+    unb = ctx.unbalances(spec)
+    system = ctx.system(spec, unbalances=unb)
+    mode = spec.mode
+    spr = spec.samples_per_revolution
+    kw = dict(method=spec.method, rtol=spec.rtol, atol=spec.atol)
+    nodes = list(spec.output_nodes or [b.node for b in system.bearings])
     ctx.log(f"{spec.name}: {mode}, {system.n_state} states, {kw['method']}")
     if mode == "run_up":
-        eq, res = run_up(system, _opt(spec, "speed_range"), float(_opt(spec, "acceleration")), spr, **kw)
+        eq, res = run_up(system, spec.speed_range, spec.acceleration, spr, **kw)
     elif mode == "constant_speed":
-        eq, res = constant_speed(system, float(_opt(spec, "speed")), int(_opt(spec, "revolutions", 50)), spr, **kw)
-    elif mode == "initial_value":
-        d = _opt(spec, "initial_displacement", {}) or {}
-        eq, res = initial_value(system, float(_opt(spec, "speed")), int(_opt(spec, "revolutions", 50)),
-                                int(d.get("node", nodes[0])), float(d.get("x", 0.0)),
-                                float(d.get("y", 0.0)), spr, **kw)
-    else:
-        raise ValueError(f"analysis {spec.name}: mode must be run_up, constant_speed or "
-                         f"initial_value, got {mode!r}")
+        eq, res = constant_speed(system, spec.speed, spec.revolutions, spr, **kw)
+    else:                                               # initial_value
+        d = spec.initial_displacement
+        node = nodes[0] if d is None or d.node is None else d.node
+        eq, res = initial_value(system, spec.speed, spec.revolutions, node,
+                                0.0 if d is None else d.x, 0.0 if d is None else d.y, spr,
+                                **kw)
     ctx.log(f"{spec.name}: {res.message}; {res.wall:.1f} s, {res.nfev} f, {res.njev} Jacobians")
     disp = node_displacements(system, res.y, nodes)
     forces = np.array([system.bearing_forces(t * system.time_scale, y, system.params(
-        res.speed[0], _opt(spec, "acceleration", 0.0) if mode == "run_up" else 0.0,
+        res.speed[0], spec.acceleration if mode == "run_up" else 0.0,
         1.0 if mode != "initial_value" else 0.0)) for t, y in zip(res.t, res.y)]).reshape(
         len(res.t), -1, 2) if res.success else np.full((len(res.t), len(system.bearings), 2), np.nan)
     write_dataset(group, "time", res.t, "s", "time from the start")
@@ -237,7 +203,7 @@ def run_transient(ctx, spec, group) -> bool:
                   dims=["revolution_speed", "output_node", "axis"])
     write_dataset(group, "orbit_radius", rad, "m", "largest distance from the revolution's "
                   "mean position", dims=["revolution_speed", "output_node"])
-    if _opt(spec, "compare_linear", False) and unb and len(sp):
+    if spec.compare_linear and unb and len(sp):
         try:
             full, red = _linear_responses(ctx, nodes, sp, unb)
             write_dataset(group, "linear_full_amplitude", full, "m", "linear response |Q| of the "

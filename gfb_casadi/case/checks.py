@@ -1,10 +1,9 @@
-"""Primitive checks of case-file values, shared by :mod:`gfb_casadi.case` and
-:mod:`gfb_casadi.case.options`.
+"""Checks of single case-file values.
 
 :class:`CaseError` (bad input, ``str`` is one line naming the YAML path) and the validators
-of one YAML value each: mappings with known keys (``_block``), numbers with bounds, integers,
-booleans, strings with choices, lists, shaft nodes, ``[low, high]`` ranges and 2x2 matrices.
-Each returns the checked value or raises :class:`CaseError` at the given path.
+of one YAML value each: mappings with known keys (``mapping``), numbers with bounds,
+integers, booleans, strings with choices, lists, shaft nodes, ``[low, high]`` ranges and
+2x2 matrices. Each returns the checked value or raises :class:`CaseError` at the path.
 """
 from __future__ import annotations
 
@@ -15,7 +14,7 @@ import re
 import numpy as np
 
 
-_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")   # case and analysis names (file names)
+NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")   # case and analysis names (file names)
 
 
 class CaseError(ValueError):
@@ -27,28 +26,28 @@ class CaseError(ValueError):
         super().__init__(f"{path}: {message}")
 
 
-def _join(path, key):
+def join(path, key):
     return f"{path}.{key}" if path else key
 
 
-def _block(value, path, keys, required=()):
+def mapping(value, path, keys, required=()):
     """Check a mapping: known keys only (with a suggestion), required keys present."""
     if not isinstance(value, dict):
         raise CaseError(path or "<root>", f"must be a mapping with keys {', '.join(keys)}, "
-                                         f"got {_show(value)}")
+                                         f"got {show(value)}")
     for key in value:
         if key not in keys:
             near = difflib.get_close_matches(str(key), keys, n=1, cutoff=0.6)
             hint = f"; did you mean '{near[0]}'?" if near else \
                 f"; valid keys: {', '.join(keys)}"
-            raise CaseError(_join(path, key), "unknown key" + hint)
+            raise CaseError(join(path, key), "unknown key" + hint)
     for key in required:
         if value.get(key) is None:
-            raise CaseError(_join(path, key), "required key missing")
+            raise CaseError(join(path, key), "required key missing")
     return value
 
 
-def _show(value):
+def show(value):
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
@@ -58,9 +57,9 @@ def _show(value):
     return repr(value)
 
 
-def _num(value, path, *, gt=None, ge=None, le=None, lt=None):
+def number(value, path, *, gt=None, ge=None, le=None, lt=None):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CaseError(path, f"must be a number, got {_show(value)}")
+        raise CaseError(path, f"must be a number, got {show(value)}")
     x = float(value)
     if not math.isfinite(x):
         raise CaseError(path, f"must be finite, got {value}")
@@ -71,9 +70,9 @@ def _num(value, path, *, gt=None, ge=None, le=None, lt=None):
     return x
 
 
-def _int(value, path, *, ge=None, le=None):
+def integer(value, path, *, ge=None, le=None):
     if isinstance(value, bool) or not isinstance(value, int):
-        raise CaseError(path, f"must be an integer, got {_show(value)}")
+        raise CaseError(path, f"must be an integer, got {show(value)}")
     if ge is not None and value < ge:
         raise CaseError(path, f"must be >= {ge}, got {value}")
     if le is not None and value > le:
@@ -81,15 +80,15 @@ def _int(value, path, *, ge=None, le=None):
     return int(value)
 
 
-def _bool(value, path):
+def boolean(value, path):
     if not isinstance(value, bool):
-        raise CaseError(path, f"must be true or false, got {_show(value)}")
+        raise CaseError(path, f"must be true or false, got {show(value)}")
     return value
 
 
-def _str(value, path, choices=None):
+def string(value, path, choices=None):
     if not isinstance(value, str) or not value:
-        raise CaseError(path, f"must be a non-empty string, got {_show(value)}")
+        raise CaseError(path, f"must be a non-empty string, got {show(value)}")
     if choices is not None and value not in choices:
         near = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
         hint = f"; did you mean '{near[0]}'?" if near else ""
@@ -97,20 +96,21 @@ def _str(value, path, choices=None):
     return value
 
 
-def _list(value, path, *, nonempty=True):
+def sequence(value, path, *, nonempty=True):
     if not isinstance(value, list):
-        raise CaseError(path, f"must be a list, got {_show(value)}")
+        raise CaseError(path, f"must be a list, got {show(value)}")
     if nonempty and not value:
         raise CaseError(path, "must not be empty")
     return value
 
 
-def _nums(value, path, **bounds):
-    return tuple(_num(v, f"{path}[{i}]", **bounds) for i, v in enumerate(_list(value, path)))
+def numbers(value, path, *, nonempty=True, **bounds):
+    return tuple(number(v, f"{path}[{i}]", **bounds)
+                 for i, v in enumerate(sequence(value, path, nonempty=nonempty)))
 
 
-def _range(value, p, gt=None):
-    rng = _nums(value, p, ge=None if gt is not None else 0, gt=gt)
+def number_range(value, p, gt=None):
+    rng = numbers(value, p, ge=None if gt is not None else 0, gt=gt)
     if len(rng) != 2 or rng[1] <= rng[0]:
         low = f"{gt:g} < low" if gt is not None else "0 <= low"
         raise CaseError(p, f"must be [low, high] with {low} < high (rad/s), "
@@ -118,28 +118,25 @@ def _range(value, p, gt=None):
     return rng
 
 
-def _opt(d, key, path, fn, default=None, **kw):
-    return default if d.get(key) is None else fn(d[key], _join(path, key), **kw)
+def node(value, path, n_node):
+    """A node of the shaft (0..n_node-1); without a rotor (n_node None) any integer >= 0."""
+    n = integer(value, path, ge=0 if n_node is None else None)
+    if n_node is not None and not 0 <= n < n_node:
+        raise CaseError(path, f"must be a node of the shaft (0..{n_node - 1}), got {n}")
+    return n
 
 
-def _node(value, path, n_node):
-    node = _int(value, path)
-    if n_node is not None and not 0 <= node < n_node:
-        raise CaseError(path, f"must be a node of the shaft (0..{n_node - 1}), got {node}")
-    return node
-
-
-def _frozen(arr):
+def frozen(arr):
     arr = np.array(arr, dtype=float)
     arr.setflags(write=False)
     return arr
 
 
-def _matrix(value, path):
+def matrix(value, path):
     """A 2x2 matrix, or a list of 2x2 matrices (a table): returns (2,2) or (n,2,2)."""
     msg = "must be a 2x2 matrix [[xx, xy], [yx, yy]] or a list of them"
     if not isinstance(value, list) or not value:
-        raise CaseError(path, f"{msg}, got {_show(value)}")
+        raise CaseError(path, f"{msg}, got {show(value)}")
     table = isinstance(value[0], list) and value[0] and isinstance(value[0][0], list)
     mats = value if table else [value]
     out = []
@@ -148,5 +145,5 @@ def _matrix(value, path):
         if not (isinstance(m, list) and len(m) == 2 and
                 all(isinstance(r, list) and len(r) == 2 for r in m)):
             raise CaseError(p, msg)
-        out.append([[_num(m[i][j], f"{p}[{i}][{j}]") for j in range(2)] for i in range(2)])
-    return _frozen(out if table else out[0])
+        out.append([[number(m[i][j], f"{p}[{i}][{j}]") for j in range(2)] for i in range(2)])
+    return frozen(out if table else out[0])

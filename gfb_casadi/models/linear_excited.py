@@ -29,64 +29,14 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from gfb_casadi.conventions import N_DOF_NODE, coordinate_names, output_node
+
+from .bearings.coefficients import CoefficientTable
 from .excitation import CoefficientModulation, harmonic, oscillator_rhs
 
-PARAM_NAMES = ["speed", "excitation_frequency", "delta"]
-DOF_NAMES = ("x", "y", "phi_x", "phi_y")
-
-
-@dataclass
-class CoefficientTable:
-    """Bearing coefficients over rotor speed (SI, rotor x/y axes).
-
-    speeds (n,) rad/s ascending; K (n, 2, 2) N/m; C (n, 2, 2) N s/m. The bearing force
-    on the shaft is ``-K [x, y] - C [x', y']``. With one speed the table is constant.
-    """
-    speeds: np.ndarray
-    K: np.ndarray
-    C: np.ndarray
-
-    def __post_init__(self):
-        self.speeds = np.atleast_1d(np.asarray(self.speeds, float))
-        self.K = np.asarray(self.K, float).reshape(-1, 2, 2)
-        self.C = np.asarray(self.C, float).reshape(-1, 2, 2)
-        if not (len(self.speeds) == len(self.K) == len(self.C)):
-            raise ValueError("speeds, K and C need the same length")
-        if np.any(np.diff(self.speeds) <= 0):
-            raise ValueError("table speeds must be ascending")
-        if not (np.all(np.isfinite(self.K)) and np.all(np.isfinite(self.C))):
-            raise ValueError("coefficient table has non-finite entries")
-
-    @classmethod
-    def from_function(cls, coefficients, speeds):
-        """Tabulate ``coefficients(speed) -> (K, C)`` (SI) at ``speeds`` (rad/s)."""
-        pairs = [coefficients(float(s)) for s in speeds]
-        return cls(speeds, [k for k, _ in pairs], [c for _, c in pairs])
-
-    def at(self, speed):
-        """(K, C) (2, 2) at a speed: SX B-spline (cubic, or linear for < 4 speeds;
-        constant beyond the table), or numpy for a float speed."""
-        if isinstance(speed, (ca.SX, ca.MX)):
-            if len(self.speeds) == 1:
-                return ca.DM(self.K[0]), ca.DM(self.C[0])
-            method = "bspline" if len(self.speeds) >= 4 else "linear"
-            s = ca.fmin(ca.fmax(speed, self.speeds[0]), self.speeds[-1])
-            out = []
-            for name, tab in (("K", self.K), ("C", self.C)):
-                lut = ca.interpolant(f"coef_{name}", method, [self.speeds.tolist()],
-                                     tab.reshape(len(self.speeds), 4).ravel().tolist())
-                v = lut(s)               # (4,): row-major 2x2 (values: outputs fastest)
-                out.append(ca.vertcat(ca.horzcat(v[0], v[1]), ca.horzcat(v[2], v[3])))
-            return tuple(out)
-        return self.numeric(speed)
-
-    def numeric(self, speed):
-        """(K, C) numpy (2, 2) by the same interpolant as ``at`` (for checks)."""
-        s = ca.SX.sym("s")
-        K, C = self.at(s)
-        f = ca.Function("coef", [s], [K, C])
-        k, c = f(float(speed))
-        return np.array(k), np.array(c)
+# The SI parameters of the excited rotor problems (this model's and the ring-excited
+# nonlinear one's): rotor speed (rad/s), excitation frequency (rad/s), amplitude ratio.
+PARAM_NAMES = ("speed", "excitation_frequency", "delta")
 
 
 @dataclass
@@ -124,8 +74,7 @@ class LinearExcitedRotor:
     # ------------------------------------------------------------------ layout
     def coordinate_names(self) -> list[str]:
         """``rotor.node5.x`` for physical coordinates, ``rotor.mode0`` for modal ones."""
-        names = [f"rotor.node{d // 4}.{DOF_NAMES[d % 4]}" for d in self.master_dofs]
-        return names + [f"rotor.mode{k}" for k in range(self.n - len(names))]
+        return coordinate_names(self.master_dofs, self.n)
 
     def state_names(self, oscillator=False) -> list[str]:
         names = self.coordinate_names()
@@ -134,7 +83,7 @@ class LinearExcitedRotor:
 
     def journal_rows(self, node) -> np.ndarray:
         """(2, n) rows of T giving the (x, y) displacement of a rotor node."""
-        return self.T[[4 * node, 4 * node + 1]]
+        return self.T[[N_DOF_NODE * node, N_DOF_NODE * node + 1]]
 
     def output_matrix(self, names, oscillator=False):
         """(n_out, n_state) matrix mapping the state to named outputs in m.
@@ -158,7 +107,7 @@ class LinearExcitedRotor:
         """Generalised K_b(t), C_b(t) (n, n) SX in SI."""
         Kb, Cb = ca.SX(self.n, self.n), ca.SX(self.n, self.n)
         for b in self.bearings:
-            K0, C0 = b.table.at(speed)
+            K0, C0 = b.table.symbolic(speed, b.name)
             mod = b.modulation
             fk = ca.SX(2, 2)
             fc = ca.SX(2, 2)
@@ -209,26 +158,8 @@ class LinearExcitedRotor:
         """(2n,) state of the unexcited static deflection under the load at ``speed``."""
         Kb = np.zeros((self.n, self.n))
         for b in self.bearings:
-            K0, _ = b.table.numeric(speed)
+            K0, _ = b.table.at(speed)
             Tb = self.journal_rows(b.node)
             Kb += Tb.T @ K0 @ Tb
         q = np.linalg.solve(np.asarray(self.rotor.K) + Kb, self.static_load)
         return np.r_[q / self.length_scale, np.zeros(self.n)]
-
-
-def output_node(name: str, bearings) -> tuple[int, int]:
-    """(full-model node, axis 0 = x / 1 = y) of an output name ``bearing.<name>.x|y`` or
-    ``rotor.node<k>.x|y``; bearings: objects with ``name`` and ``node``."""
-    parts = name.split(".")
-    if len(parts) != 3 or parts[2] not in ("x", "y"):
-        raise ValueError(f"output {name!r}: expected bearing.<name>.x|y or rotor.node<k>.x|y")
-    if parts[0] == "bearing":
-        match = [b for b in bearings if b.name == parts[1]]
-        if not match:
-            raise ValueError(f"output {name!r}: no bearing {parts[1]!r}")
-        node = match[0].node
-    elif parts[0] == "rotor" and parts[1].startswith("node"):
-        node = int(parts[1][4:])
-    else:
-        raise ValueError(f"output {name!r}: unknown kind {parts[0]!r}")
-    return node, 0 if parts[2] == "x" else 1

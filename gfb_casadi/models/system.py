@@ -42,25 +42,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import casadi as ca
 import numpy as np
 
+from gfb_casadi.codegen import compile_functions
+from gfb_casadi.conventions import N_DOF_NODE, coordinate_names
+from gfb_casadi.models.bearings.coefficients import CoefficientTable
 from gfb_casadi.models.bearings.foil.transient import TransientGFB
 
-DOF_NAMES = ("x", "y", "phi_x", "phi_y")
 PARAM_NAMES = ("omega_bar", "accel_bar", "unbalance_factor", "load_factor")
 EXCITED_PARAM_NAMES = PARAM_NAMES + ("excitation_frequency_bar", "excitation_amplitude_factor")
-
-
-def compile_model(functions: list[ca.Function], name: str) -> dict[str, ca.Function]:
-    """Generate C for the model-level functions (``gfb_casadi.codegen``), VM fallback."""
-    try:
-        from gfb_casadi.codegen import compile_functions
-    except ImportError:                                   # pragma: no cover
-        return {f.name(): f for f in functions}
-    return compile_functions(functions, name)
 
 
 @dataclass(frozen=True)
@@ -72,6 +65,16 @@ class LinearBearing:
     stiffness: np.ndarray
     damping: np.ndarray
     speeds: Sequence[float] | None = None
+
+    @property
+    def table(self) -> CoefficientTable:
+        """K, C over speed (constant, or the table interpolated linearly)."""
+        K, C = np.asarray(self.stiffness, float), np.asarray(self.damping, float)
+        if K.ndim == 2 and C.ndim == 2:
+            return CoefficientTable.constant(K, C)
+        n = len(self.speeds)
+        return CoefficientTable(self.speeds, K if K.ndim == 3 else np.repeat(K[None], n, 0),
+                                C if C.ndim == 3 else np.repeat(C[None], n, 0), "linear")
 
 
 @dataclass(frozen=True)
@@ -109,9 +112,9 @@ class FoilBearing:
         return float(self.ring_force) * float(self.ring.compliances()[0])
 
 
-@dataclass(frozen=True)
-class Unbalance:
-    """Unbalance ``mass_eccentricity`` (kg m) at full-model ``node``, angle ``phase`` (rad)."""
+class Unbalance(NamedTuple):
+    """Unbalance ``mass_eccentricity`` (kg m) at full-model ``node``, angle ``phase`` (rad)
+    (a tuple, as ``modal.unbalance_response`` reads them)."""
     node: int
     mass_eccentricity: float
     phase: float = 0.0
@@ -164,8 +167,7 @@ class RotorBearingSystem:
             dofs = list(range(self.n))
         else:
             dofs = list(getattr(self.rotor, "master_dofs", []))
-        names = [f"rotor.node{d // 4}.{DOF_NAMES[d % 4]}" for d in dofs]
-        return names + [f"rotor.mode{k}" for k in range(self.n - len(names))]
+        return coordinate_names(dofs, self.n)
 
     @cached_property
     def state_names(self) -> list[str]:
@@ -186,7 +188,7 @@ class RotorBearingSystem:
 
     def bearing_rows(self, b) -> np.ndarray:
         """(2, n) rows of T giving the journal (x, y) of bearing ``b``."""
-        return self.T[[4 * b.node, 4 * b.node + 1]]
+        return self.T[[N_DOF_NODE * b.node, N_DOF_NODE * b.node + 1]]
 
     def rest_state(self) -> np.ndarray:
         y = np.zeros(self.n_state)
@@ -196,22 +198,6 @@ class RotorBearingSystem:
         return y
 
     # ---- model ------------------------------------------------------------------------
-    def _linear_coefficients(self, b: LinearBearing, speed):
-        """K, C (2,2) SX or numbers at ``speed`` (SX or float), SI."""
-        K, C = np.asarray(b.stiffness, float), np.asarray(b.damping, float)
-        if K.ndim == 2:
-            return ca.DM(K), ca.DM(C)
-        sp = [float(v) for v in b.speeds]
-        out = []
-        for tab in (K, C):
-            m = [[None, None], [None, None]]
-            for i in range(2):
-                for j in range(2):
-                    lut = ca.interpolant(f"{b.name}_{i}{j}", "linear", [sp], tab[:, i, j].tolist())
-                    m[i][j] = lut(ca.fmin(ca.fmax(speed, sp[0]), sp[-1]))
-            out.append(ca.vertcat(ca.horzcat(*m[0]), ca.horzcat(*m[1])))
-        return out
-
     def expressions(self, t, y, p, phase=None):
         """Right-hand side ``dy/dtau`` (SX/MX, n_state) and the bearing forces (SI,
         (2 * n_bearing,)) for dimensionless time ``t``, state ``y``, parameters ``p``.
@@ -233,14 +219,14 @@ class RotorBearingSystem:
             ph = phi + u.phase
             fx = a * (ob ** 2 * ca.cos(ph) + p[1] * ca.sin(ph))
             fy = a * (ob ** 2 * ca.sin(ph) - p[1] * ca.cos(ph))
-            rows = self.T[[4 * u.node, 4 * u.node + 1]]
+            rows = self.T[[N_DOF_NODE * u.node, N_DOF_NODE * u.node + 1]]
             Fbar = Fbar + p[2] * (ca.DM(rows.T) @ ca.vertcat(fx, fy))
         rates, forces = [], []
         for b, off in zip(self.bearings, self.offsets):
             Tb = ca.DM(self.bearing_rows(b))
             jx, jv = Tb @ x, Tb @ v                                # /c, /(c Lambda)
             if isinstance(b, LinearBearing):
-                Ks, Cs = self._linear_coefficients(b, speed)
+                Ks, Cs = b.table.symbolic(speed, b.name)
                 f_si = -(Ks @ jx) * c - (Cs @ jv) * c * lam
             else:
                 m = b.model
@@ -303,21 +289,6 @@ class RotorBearingSystem:
                 "state_names": list(self.state_names) + ["oscillator.sin", "oscillator.cos"],
                 "param_names": list(self.param_names)}
 
-    def problem(self, form="forced", name=None, compile=True):
-        """The engine's OdeProblem of the excited system, ``forced`` or ``oscillator``."""
-        from gfb_casadi.continuation import OdeProblem
-        nm = name or f"{self.name}_{form}"
-        if form == "forced":
-            e = self.forced()
-            return OdeProblem(e["rhs"], e["y"], e["p"], t=e["t"], period=e["period"],
-                              param_names=e["param_names"], state_names=e["state_names"],
-                              name=nm, compile=compile)
-        if form == "oscillator":
-            e = self.oscillator()
-            return OdeProblem(e["rhs"], e["y"], e["p"], param_names=e["param_names"],
-                              state_names=e["state_names"], name=nm, compile=compile)
-        raise ValueError(f"form must be 'forced' or 'oscillator', got {form!r}")
-
     @cached_property
     def functions(self) -> dict[str, ca.Function]:
         """Code-generated ``<name>_f(t, y, p) -> f``, ``<name>_jac(t, y, p) -> (f, dfdy)``
@@ -330,7 +301,7 @@ class RotorBearingSystem:
         fo = ca.Function(f"{nm}_forces", [t, y, p], [forces], ["t", "y", "p"], ["forces"])
         if not self.compiled:
             return {fun.name(): fun for fun in (f, jac, fo)}
-        return compile_model([f, jac, fo], nm)
+        return compile_functions([f, jac, fo], nm)
 
     @cached_property
     def dae_function(self) -> ca.Function:
@@ -343,7 +314,7 @@ class RotorBearingSystem:
                         ["t", "x", "z", "p", "u"], ["ode", "alg", "quad", "zero"])
         if not self.compiled:
             return f
-        return compile_model([f, f.jacobian()], f"{self.name}_dae")[f.name()]
+        return compile_functions([f, f.jacobian()], f"{self.name}_dae")[f.name()]
 
     def vm_functions(self) -> dict[str, ca.Function]:
         """The same functions in CasADi's virtual machine (for benchmarks)."""

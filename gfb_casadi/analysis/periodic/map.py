@@ -7,7 +7,6 @@ from __future__ import annotations
 import numpy as np
 
 from gfb_casadi.analysis import modal
-from gfb_casadi.models.linear_excited import CoefficientTable
 from gfb_casadi.models.rotor import BearingCoefficients
 
 from . import model as pm
@@ -54,16 +53,7 @@ def anti_resonance(wex, threshold, base) -> dict:
 
 
 def _bearings(tables):
-    out = []
-    for b in tables:
-        tab = CoefficientTable(b["speeds"], b["K"], b["C"])
-        out.append(BearingCoefficients(b["node"], lambda s, tab=tab: tab.numeric(s)))
-    return out
-
-
-def _rotor(data):
-    return pm._Matrices(data["M"], data["K"], data["C"], data["G"], data["T"],
-                        data["master_dofs"])
+    return [BearingCoefficients(b["node"], b["table"].at) for b in tables]
 
 
 def modes_at(data, speed, n_modes=8):
@@ -72,7 +62,7 @@ def modes_at(data, speed, n_modes=8):
     of the nonlinear model linearised at its static equilibrium (rotor modes only,
     ``equilibrium.linearise``)."""
     if data.get("kind") != "nonlinear":
-        r = modal.eigen(_rotor(data), _bearings(data["bearings"]), float(speed), n_modes)
+        r = modal.eigen(pm.rotor_of(data), _bearings(data["bearings"]), float(speed), n_modes)
         return np.asarray(r.damped_frequency), np.asarray(r.log_decrement)
     from gfb_casadi.analysis.equilibrium import linearise, solve_equilibrium
     system = pm.build_model(data).system
@@ -106,17 +96,16 @@ def mean_ring_threshold(data, delta, speed_range, n_speeds=17) -> float:
     return threshold_speed(speeds, values, refine=growth)
 
 
-def campbell_comparison(ctx, opts, data, base, h5file=None) -> dict:
+def campbell_comparison(ctx, spec, data, base, h5file=None) -> dict:
     """{dataset name: (value, units, description)}: critical speeds of the unexcited
     rotor on the linear-approach coefficients of the case's bearings (for the nonlinear
     model too: the thesis's Omega_cr of 3.3.1 come from a Campbell diagram) over
     ``campbell_speed_range``, Omega_cr2 - Omega_cr1, and the damped natural frequencies
     at the map's own unexcited threshold speed (``modes_at``); plus the named
     ``campbell`` group's critical speeds when the file has them."""
-    lo, hi = (float(v) for v in opts.get("campbell_speed_range", [200.0, 3000.0]))
-    speeds = np.linspace(lo, hi, int(opts.get("campbell_points", 30)))
+    speeds = np.linspace(*spec.campbell_speed_range, spec.campbell_points)
     low = pm.bearing_tables(ctx, speeds, log=ctx.log)
-    cb = modal.campbell(_rotor(data), _bearings(low), speeds, int(opts.get("modes", 8)))
+    cb = modal.campbell(pm.rotor_of(data), _bearings(low), speeds, spec.modes)
     crit = np.asarray(cb.critical_speeds, float)
     diff = float(crit[1] - crit[0]) if len(crit) >= 2 else float("nan")
     out = {"critical_speeds": (crit, "rad/s", "critical speeds of the unexcited rotor on "
@@ -132,7 +121,7 @@ def campbell_comparison(ctx, opts, data, base, h5file=None) -> dict:
             freq, "rad/s", f"damped natural frequencies at the unexcited threshold speed "
             f"({kind})")
         out["log_decrement_at_threshold"] = (logdec, "1", "their log decrements")
-    name = opts.get("campbell")
+    name = spec.campbell
     if name and h5file is not None and name in h5file and \
             "critical_speeds" in h5file[name]:
         c2 = np.asarray(h5file[name]["critical_speeds"][()], float)

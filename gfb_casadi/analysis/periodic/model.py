@@ -1,18 +1,16 @@
-"""Build the parametrically excited rotor of a case as plain, picklable data.
+"""The adapter from a case to the engine: the parametrically excited rotor of a case as
+plain, picklable data, and the engine problem built from it.
 
-Linear model (``model: linear``, below) or nonlinear (``model: nonlinear``,
-:func:`nonlinear_model_data`): the rotor on the transient GFB models, each foil bearing
-with a ``ring`` block excited by ``F0 (1 + sin(Omega_ex t))`` moving its foil base
-(thesis 2.5.6-2.5.7); there ``delta`` is the ring's ``dh/c`` of (2.3.4) and the
-problem's parameters are the same ``speed``, ``excitation_frequency`` (rad/s), ``delta``.
+Linear model (``model: linear``, :func:`model_data`): the rotor on each bearing's
+coefficient table over speed, modulated (thesis 2.5.1-2.5.5). Nonlinear (``model:
+nonlinear``, :func:`nonlinear_model_data`): the rotor on the transient GFB models, each
+foil bearing with a ``ring`` block excited by ``F0 (1 + sin(Omega_ex t))`` moving its foil
+base (thesis 2.5.6-2.5.7); there ``delta`` is the ring's ``dh/c`` of (2.3.4). Either way the
+problem's parameters are ``speed``, ``excitation_frequency`` (rad/s) and ``delta``.
 
-``model_data(ctx, options)`` collects everything the model needs (reduced rotor matrices,
-static load, bearing coefficient tables over speed, modulation ratios/phases, scales) in
-a dict of numpy arrays, so that sweep jobs can rebuild the model in a worker process
-(``build_model``) and compile it there through the code-generation cache. The foil
-bearings' tables come from ``analysis.coefficients.foil_coefficient_function`` when that
-module is present, else from ``FoilBearing.coefficients`` directly (same model, same
-normalisation), at each bearing's static reaction as load.
+The data dicts hold numpy arrays and tables only, so that sweep jobs rebuild the model
+in a worker process (:func:`build_model`) and compile it there through the
+code-generation cache. The models come from the case by :mod:`gfb_casadi.case.build`.
 """
 from __future__ import annotations
 
@@ -21,12 +19,12 @@ import dataclasses
 import casadi as ca
 import numpy as np
 
+from gfb_casadi.case import build
 from gfb_casadi.continuation import OdeProblem
+from gfb_casadi.conventions import N_DOF_NODE, output_node
+from gfb_casadi.models.linear_excited import PARAM_NAMES as PERIODIC_PARAMS
 from gfb_casadi.models.excitation import CoefficientModulation
-from gfb_casadi.models.linear_excited import (CoefficientTable, ExcitedBearing,
-                                              LinearExcitedRotor, output_node)
-
-TABLE_POINTS = 25          # speeds of a foil coefficient table (each a Newton solve)
+from gfb_casadi.models.linear_excited import ExcitedBearing, LinearExcitedRotor
 
 
 class _Matrices:
@@ -38,54 +36,49 @@ class _Matrices:
             self.T, self.master_dofs = T, master_dofs
 
 
-def _foil_function(spec, load_newton, speeds):
-    """coefficients(speed) -> (K N/m, C N s/m) of a foil bearing spec at a load (N)."""
-    try:
-        from gfb_casadi.analysis.coefficients import foil_coefficient_function
-        return foil_coefficient_function(spec, load_newton, speeds)
-    except ImportError:
-        pass
-    from gfb_casadi.models.bearings.foil.static import FoilBearing
-    g, gas, foil, mesh, mod = spec.geometry, spec.gas, spec.foil, spec.mesh, spec.model
-    compliance = foil.compliance
-    if compliance is None:
-        compliance = gas.ambient_pressure / (foil.bump_stiffness * g.clearance)
-    brg = FoilBearing(g.radius, g.length, g.clearance, g.foil_start_angle,
-                      gas.ambient_pressure, gas.viscosity, compliance, foil.loss_factor,
-                      mesh.n_theta, mesh.n_z, couette=mod.couette,
-                      subambient_forces=mod.subambient_forces, clamp_width=mod.clamp_width)
-    load_bar = load_newton / brg.force_scale
+def rotor_data(ctx) -> dict:
+    """The (reduced, if the case says so) rotor as arrays: M, K, C, G (n, n) SI, T
+    (ndof_full, n) and master_dofs (None without a reduction), static_load (n,) N (the
+    gravity load in the rotor's coordinates)."""
+    red, full = ctx.reduced_rotor(), ctx.rotor()
+    rot = red if red is not None else full
+    load = full.gravity_load(ctx.case.rotor.gravity)
+    static = red.T.T @ load if red is not None else load
+    return {"M": np.asarray(rot.M), "K": np.asarray(rot.K), "C": np.asarray(rot.C),
+            "G": np.asarray(rot.G), "T": None if red is None else np.asarray(red.T),
+            "master_dofs": None if red is None else np.asarray(red.master_dofs),
+            "static_load": np.asarray(static)}
 
-    def coefficients(speed):
-        c = brg.coefficients(load_bar, float(brg.bearing_number(speed)))
-        if not c.success:
-            raise RuntimeError(f"bearing {spec.name}: no equilibrium at {speed:g} rad/s "
-                               f"({c.message})")
-        return brg.to_si(c.K, c.C, speed)
-    return coefficients
+
+def rotor_of(data) -> _Matrices:
+    """The rotor of a model-data dict (what the linear models read)."""
+    return _Matrices(data["M"], data["K"], data["C"], data["G"], data["T"],
+                     data["master_dofs"])
 
 
 def bearing_tables(ctx, speeds, log=None) -> list[dict]:
-    """[{name, node, speeds, K, C}] for every rotor bearing, tabulated over ``speeds``."""
-    from gfb_casadi.run import _linear_coefficients
+    """[{name, node, table}] for every rotor bearing: its coefficients at ``speeds``
+    (rad/s), B-spline interpolated between them (foil bearings under their static
+    reaction)."""
     loads = ctx.static_reactions()
     out = []
     for b, load in zip(ctx.rotor_bearings, loads):
-        fun = (_linear_coefficients(b) if b.type == "linear"
-               else _foil_function(b, float(load), np.asarray(speeds)))
-        if log is not None and b.type == "foil":
-            log(f"bearing {b.name}: coefficients at {len(speeds)} speeds, load {load:.4g} N")
-        tab = CoefficientTable.from_function(fun, speeds)
-        out.append({"name": b.name, "node": int(b.node), "speeds": tab.speeds,
-                    "K": tab.K, "C": tab.C})
+        if b.type == "linear":
+            table = build.linear_table(b)
+        else:
+            if log is not None:
+                log(f"bearing {b.name}: coefficients at {len(speeds)} speeds, load "
+                    f"{load:.4g} N")
+            table = build.foil_table(b, float(load), np.asarray(speeds))
+        out.append({"name": b.name, "node": int(b.node), "table": table.resampled(speeds)})
     return out
 
 
-def _modulation(options, name) -> dict:
-    """Relative amplitude ratios and phases of one bearing's K and C from the options:
+def _modulation(spec, name) -> dict:
+    """Relative amplitude ratios and phases of one bearing's K and C from the analysis's
     ``modulation: {delta_k, delta_c, phase_k, phase_c}`` (numbers or 2x2), optionally
     per bearing under ``modulation: {<bearing>: {...}}``; default synchronous (1, 0)."""
-    mod = dict(options.get("modulation") or {})
+    mod = dict(spec.modulation or {})
     if name in mod:
         mod = dict(mod[name])
     return {k: np.broadcast_to(np.asarray(mod.get(k, 1.0 if k.startswith("delta") else 0.0),
@@ -96,15 +89,15 @@ def _modulation(options, name) -> dict:
 def modulation_from_results(h5file, source) -> dict:
     """Relative ratios and phases of K and C from a ``coefficients_excited`` group.
 
-    source: {analysis: name, speed: rad/s, excitation_frequency: rad/s}; the nearest
+    source: a ModulationSource (analysis name, speed rad/s, excitation_frequency
+    rad/s); the nearest
     tabulated journal speed and excitation frequency are taken. That group stores
     ``c(t) ~ mean + |mean| delta sin(Omega_ex t + psi)``; here
     ``c(t) = c (1 + r sin(Omega_ex t + psi))``, so ``r = sign(mean) delta`` (used with
     the analysis's ``deltas: [1.0]``)."""
-    g = h5file[source["analysis"]]
-    il = int(np.argmin(np.abs(g["speed"][()] - float(source["speed"]))))
-    ie = int(np.argmin(np.abs(g["excitation_frequency"][()]
-                              - float(source["excitation_frequency"]))))
+    g = h5file[source.analysis]
+    il = int(np.argmin(np.abs(g["speed"][()] - source.speed)))
+    ie = int(np.argmin(np.abs(g["excitation_frequency"][()] - source.excitation_frequency)))
     out = {}
     for key, name in (("k", "stiffness"), ("c", "damping")):
         mean = g[f"{name}_mean"][()][il, ie]
@@ -113,39 +106,26 @@ def modulation_from_results(h5file, source) -> dict:
     return out
 
 
-def model_data(ctx, options, log=None, h5file=None) -> dict:
+def model_data(ctx, spec, log=None, h5file=None) -> dict:
     """Picklable description of the case's linear excited rotor (see module docstring).
 
-    options: the analysis keys; uses ``speed_range`` [lo, hi] rad/s (table range),
+    spec: the analysis; uses ``speed_range`` [lo, hi] rad/s (table range),
     ``table_points``, ``modulation`` or ``modulation_from`` (read from ``h5file``).
     """
-    lo, hi = (float(v) for v in options["speed_range"])
-    n_tab = int(options.get("table_points", TABLE_POINTS))
-    speeds = np.linspace(lo, hi, n_tab)
-    red = ctx.reduced_rotor()
-    full = ctx.rotor()
-    rot = red if red is not None else full
-    g = ctx.case.rotor.gravity
-    load = full.gravity_load(g)
-    static = red.T.T @ load if red is not None else load
+    lo, hi = spec.speed_range
+    speeds = np.linspace(lo, hi, spec.table_points)
     clearance = [b.geometry.clearance for b in ctx.rotor_bearings if b.type == "foil"]
-    data = {"M": np.asarray(rot.M), "K": np.asarray(rot.K), "C": np.asarray(rot.C),
-            "G": np.asarray(rot.G), "T": None if red is None else np.asarray(red.T),
-            "master_dofs": None if red is None else np.asarray(red.master_dofs),
-            "static_load": np.asarray(static),
-            "bearings": bearing_tables(ctx, speeds, log),
-            "length_scale": float(clearance[0]) if clearance else 1e-5,
-            "time_scale": 1e-3}
-    source = options.get("modulation_from")
+    data = dict(rotor_data(ctx), bearings=bearing_tables(ctx, speeds, log),
+                length_scale=float(clearance[0]) if clearance else 1e-5, time_scale=1e-3)
+    source = spec.modulation_from
     for b in data["bearings"]:
         if source is not None:
-            if h5file is None or source.get("analysis") not in h5file:
-                raise ValueError(f"modulation_from: no analysis "
-                                 f"{source.get('analysis')!r} in the result file (run it "
-                                 f"first, in the same case)")
+            if h5file is None or source.analysis not in h5file:
+                raise ValueError(f"modulation_from: no analysis {source.analysis!r} in the "
+                                 "result file (run it first, in the same case)")
             b["modulation"] = modulation_from_results(h5file, source)
         else:
-            b["modulation"] = _modulation(options, b["name"])
+            b["modulation"] = _modulation(spec, b["name"])
     return data
 
 
@@ -154,30 +134,42 @@ def build_model(data):
     ``model_data`` / ``nonlinear_model_data``."""
     if data.get("kind") == "nonlinear":
         return NonlinearExcited(data)
-    rotor = _Matrices(data["M"], data["K"], data["C"], data["G"], data["T"],
-                      data["master_dofs"])
-    bearings = [ExcitedBearing(b["name"], b["node"],
-                               CoefficientTable(b["speeds"], b["K"], b["C"]),
+    bearings = [ExcitedBearing(b["name"], b["node"], b["table"],
                                CoefficientModulation(**b["modulation"]))
                 for b in data["bearings"]]
-    return LinearExcitedRotor(rotor, bearings, data["static_load"],
+    return LinearExcitedRotor(rotor_of(data), bearings, data["static_load"],
                               data["length_scale"], data["time_scale"])
+
+
+def engine_problem(e: dict, name: str, compile: bool = True) -> OdeProblem:
+    """The engine's OdeProblem of a model's ``forced()`` or ``oscillator()`` dict
+    ({t (forced only), y, p, rhs, period (forced only), state_names, param_names})."""
+    if "t" in e:
+        return OdeProblem(e["rhs"], e["y"], e["p"], t=e["t"], period=e["period"],
+                          param_names=e["param_names"], state_names=e["state_names"],
+                          name=name, compile=compile)
+    return OdeProblem(e["rhs"], e["y"], e["p"], param_names=e["param_names"],
+                      state_names=e["state_names"], name=name, compile=compile)
+
+
+def _form(model, form):
+    if form not in ("forced", "oscillator"):
+        raise ValueError(f"form must be 'forced' or 'oscillator', got {form!r}")
+    return model.forced() if form == "forced" else model.oscillator()
+
+
+def system_problem(system, form="forced", name=None, compile=True) -> OdeProblem:
+    """The engine problem of a ring-excited RotorBearingSystem in its own parameters
+    (``forced`` or the thesis's ``oscillator`` form, 2.5.2)."""
+    return engine_problem(_form(system, form), name or f"{system.name}_{form}", compile)
 
 
 def problem(model, form="forced", name="linear_excited") -> OdeProblem:
     """The engine problem of the model: ``forced`` or ``oscillator`` (thesis 2.5.2)."""
     if isinstance(model, NonlinearExcited):
         return model.problem(form, name)
-    if form == "forced":
-        e = model.forced()
-        return OdeProblem(e["rhs"], e["y"], e["p"], t=e["t"], period=e["period"],
-                          param_names=e["param_names"], state_names=e["state_names"],
-                          name=name + "_forced")
-    if form == "oscillator":
-        e = model.oscillator()
-        return OdeProblem(e["rhs"], e["y"], e["p"], param_names=e["param_names"],
-                          state_names=e["state_names"], name=name + "_osc")
-    raise ValueError(f"form must be 'forced' or 'oscillator', got {form!r}")
+    suffix = "_forced" if form == "forced" else "_osc"
+    return engine_problem(_form(model, form), name + suffix)
 
 
 def orbit_period(model, excitation_frequency) -> float:
@@ -199,23 +191,18 @@ def initial_guess(model, speed, excitation_frequency, form="forced",
 
 
 # --------------------------------------------------------------------------- nonlinear
-def nonlinear_model_data(ctx, options, log=None) -> dict:
+def nonlinear_model_data(ctx, spec, log=None) -> dict:
     """Picklable description of the case's ring-excited nonlinear rotor: reduced rotor
     matrices, static load, every bearing (foil: the TransientGFB's fields and its ring;
     linear: its coefficients). Needs at least one foil bearing with a ``ring`` block.
-    options: ``bearing_model`` (reduced | full), ``foil_damping_frequency`` (rad/s)."""
-    from gfb_casadi.analysis.equilibrium import transient_bearing
-    red, full = ctx.reduced_rotor(), ctx.rotor()
-    rot = red if red is not None else full
-    load = full.gravity_load(ctx.case.rotor.gravity)
-    static = red.T.T @ load if red is not None else load
-    model = options.get("bearing_model", "reduced")
+    spec: the analysis (``bearing_model``, ``foil_damping_frequency`` rad/s)."""
     bearings = []
     for b in ctx.rotor_bearings:
         if b.type == "foil":
             ring = getattr(b, "ring", None)
             bearings.append({"type": "foil", "name": b.name, "node": int(b.node),
-                             "model": dataclasses.asdict(transient_bearing(b, model)),
+                             "model": dataclasses.asdict(build.transient_bearing(
+                                 b, spec.bearing_model)),
                              "ring": None if ring is None else dataclasses.asdict(ring)})
         else:
             bearings.append({"type": "linear", "name": b.name, "node": int(b.node),
@@ -229,13 +216,8 @@ def nonlinear_model_data(ctx, options, log=None) -> dict:
         log("nonlinear excited model: rings on "
             + ", ".join(b["name"] for b in bearings if b.get("ring")))
     name = "nlx_" + "".join(ch if ch.isalnum() else "_" for ch in ctx.case.name)
-    return {"kind": "nonlinear", "M": np.asarray(rot.M), "K": np.asarray(rot.K),
-            "C": np.asarray(rot.C), "G": np.asarray(rot.G),
-            "T": None if red is None else np.asarray(red.T),
-            "master_dofs": None if red is None else np.asarray(red.master_dofs),
-            "static_load": np.asarray(static), "bearings": bearings,
-            "foil_damping_frequency": options.get("foil_damping_frequency"),
-            "name": name[:36]}
+    return dict(rotor_data(ctx), kind="nonlinear", bearings=bearings,
+                foil_damping_frequency=spec.foil_damping_frequency, name=name[:36])
 
 
 FLOQUET_FLOOR = 0.1
@@ -258,8 +240,6 @@ class NonlinearExcited:
         from gfb_casadi.models.bearings.foil.transient import TransientGFB
         from gfb_casadi.models.bearings.foil.ring import Ring
         from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem
-        rotor = _Matrices(data["M"], data["K"], data["C"], data["G"], data["T"],
-                          data["master_dofs"])
         bearings = []
         for b in data["bearings"]:
             if b["type"] == "foil":
@@ -273,7 +253,7 @@ class NonlinearExcited:
             else:
                 bearings.append(LinearBearing(b["name"], b["node"], b["stiffness"],
                                               b["damping"], b["speeds"]))
-        return RotorBearingSystem(rotor, bearings, static_load=data["static_load"],
+        return RotorBearingSystem(rotor_of(data), bearings, static_load=data["static_load"],
                                   foil_damping_frequency=data["foil_damping_frequency"],
                                   name=data["name"])
 
@@ -284,21 +264,14 @@ class NonlinearExcited:
         return ca.vertcat(q[0] / lam, 0, 0, 1, q[1] / lam, q[2])
 
     def problem(self, form="forced", name="nonlinear_excited", compile=True) -> OdeProblem:
-        from gfb_casadi.models.linear_excited import PARAM_NAMES
+        """The engine problem in the SI parameters [speed, excitation_frequency, delta]."""
         q = ca.SX.sym("q", 3)
-        e = self.system.forced() if form == "forced" else self.system.oscillator()
-        rhs = ca.substitute(e["rhs"], e["p"], self._sys_params(q))
+        e = dict(_form(self.system, form))
+        e.update(rhs=ca.substitute(e["rhs"], e["p"], self._sys_params(q)), p=q,
+                 param_names=list(PERIODIC_PARAMS))
         if form == "forced":
-            prob = OdeProblem(rhs, e["y"], q, t=e["t"],
-                              period=2 * ca.pi * self.system.time_scale / q[1],
-                              param_names=list(PARAM_NAMES), state_names=e["state_names"],
-                              name=name + "_forced", compile=compile)
-        elif form == "oscillator":
-            prob = OdeProblem(rhs, e["y"], q, param_names=list(PARAM_NAMES),
-                              state_names=e["state_names"], name=name + "_osc",
-                              compile=compile)
-        else:
-            raise ValueError(f"form must be 'forced' or 'oscillator', got {form!r}")
+            e["period"] = 2 * ca.pi * self.system.time_scale / q[1]
+        prob = engine_problem(e, name + ("_forced" if form == "forced" else "_osc"), compile)
         # The films' strongly damped modes give multipliers down to 1e-18 and below:
         # asking 1e-8 relative accuracy of those forces the lifted eigenproblem (0.5 s
         # per point at 220 states, 10x the product). Stability needs those near the unit
@@ -317,7 +290,7 @@ class NonlinearExcited:
         out = np.zeros((len(names), sys_.n_state + (2 if oscillator else 0)))
         for i, nm in enumerate(names):
             node, axis = output_node(nm, sys_.bearings)
-            out[i, :sys_.n] = sys_.T[4 * node + axis]
+            out[i, :sys_.n] = sys_.T[N_DOF_NODE * node + axis]
         return out * sys_.length_scale
 
     def static_state(self, speed) -> np.ndarray:

@@ -1,41 +1,12 @@
-"""Continuation and stability-map analyses of the parametrically excited rotor (thesis
-3.3, 4.3; Figs 4.3.1-4.3.3). Combines the models (``models/linear_excited.py``) with the
-continuation engine; independent branches run through ``sweep.py`` (local processes with
-``--jobs N``, a Dask cluster with ``--scheduler``).
+"""The periodic analyses of the parametrically excited rotor: ``continuation`` and
+``stability_map`` (thesis 3.3, 4.3; Figs 4.3.1-4.3.3; their keys:
+:class:`gfb_casadi.case.schema.analyses.ContinuationSpec` and ``StabilityMapSpec``).
 
-Case keys (both analyses; validated by ``case_spec.ANALYSIS_OPTIONS``, documented in README.md):
-  model: linear                    # or nonlinear: the transient GFB models with the
-                                   #   rings (bearings[i].ring) moving the foil base
-                                   #   (thesis 2.5.6-2.5.7); delta is then each ring's
-                                   #   dh/c of (2.3.4); modulation keys do not apply;
-                                   #   bearing_model, foil_damping_frequency as for
-                                   #   equilibrium; no threshold refinement, no
-                                   #   Campbell comparison or boundary in the map
-  form: forced | oscillator        # explicit time, or the thesis's oscillator (2.5.2)
-  speed_range: [lo, hi]            # rad/s: continuation range and coefficient table
-  excitation_frequencies: [...]    # rad/s; or excitation_frequency_range: [a, b] with
-  n_excitation_frequencies: 25     #   that many evenly spaced
-  deltas: [0.2, 0.4]               # amplitude ratios (or delta: 0.3)
-  modulation: {delta_k, delta_c, phase_k, phase_c}   # relative ratios/phases (2x2 or
-                                   #   numbers), optionally per bearing name; default 1, 0
-  modulation_from: {analysis: exc, speed: 10000.0, excitation_frequency: 450.0}
-                                   # or: ratios/phases of a coefficients_excited analysis
-                                   #   (nearest entry), with deltas: [1.0]
-  outputs: [bearing.gfb1.x]        # continuation: max/min per point (m)
-  ds: 100.0                        # rad/s, first step (max 4 ds); ncol: 6
-  ntst: auto                       # or a number; auto: max(12, 2 max_frequency / Omega_ex)
-  max_frequency: 2500.0            # rad/s, highest mode to resolve over one period
-  table_points: 25                 # speeds of the foil coefficient tables
-stability_map only:
-  campbell_speed_range: [200, 3000]  # rad/s: critical speeds for Omega_cr2 - Omega_cr1
-  campbell: <analysis name>        # also read critical_speeds from that campbell group
-  compare_with: <analysis name>    # another stability_map (say, the other model): the
-                                   #   plot stability_map_compare shows both
-  store_branches: false            # keep every branch of the map in the file
-  boundary: true                   # also trace the boundary in (Omega_ex, Omega) by
-                                   #   two-parameter continuation (periodic_ns2.py) from
-                                   #   the map's anti-resonance peak, both directions
-  boundary_ds: 25.0                # rad/s; boundary_max_steps: 80
+The models come from :mod:`.model`, each branch is a picklable job (:mod:`.branch`) run
+through :mod:`gfb_casadi.analysis.sweep` (local processes with ``--jobs N``, a Dask
+cluster with ``--scheduler``), the map's post-processing is :mod:`.map`, the
+two-parameter boundary :mod:`.boundary`; branches are written by
+:mod:`gfb_casadi.io.branches`.
 """
 from __future__ import annotations
 
@@ -43,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gfb_casadi.io.results import write_dataset
 from gfb_casadi.analysis.sweep import make_executor, run_sweep
+from gfb_casadi.io.results import write_dataset
 
 from . import model as pm
 from .branch import branch_job, mesh_size as pm_mesh
@@ -52,50 +23,29 @@ from gfb_casadi.io.branches import write_branch, write_failure
 from .map import anti_resonance, campbell_comparison, mean_ring_threshold
 
 
-def _options(spec) -> dict:
-    opts = dict(getattr(spec, "options", {}) or {})
-    if "speed_range" not in opts:
+def _checked(spec):
+    """The spec, once it has what a run needs beyond what the case file requires."""
+    if spec.speed_range is None:
         raise ValueError(f"{spec.name}: speed_range [lo, hi] (rad/s) is required")
-    return opts
+    return spec
 
 
-def excitation_frequencies(opts) -> np.ndarray:
-    """(n,) rad/s from ``excitation_frequencies`` or ``excitation_frequency_range``."""
-    if "excitation_frequencies" in opts:
-        return np.asarray(opts["excitation_frequencies"], float).ravel()
-    a, b = (float(v) for v in opts["excitation_frequency_range"])
-    return np.linspace(a, b, int(opts.get("n_excitation_frequencies", 25)))
-
-
-def deltas(opts) -> np.ndarray:
-    if "deltas" in opts:
-        return np.asarray(opts["deltas"], float).ravel()
-    return np.array([float(opts.get("delta", 0.3))])
-
-
-def _job(data, opts, wex, delta, stop_on_loss=False) -> dict:
+def _job(data, spec, wex, delta, stop_on_loss=False) -> dict:
+    """The picklable arguments of one ``branch.branch_job``."""
     nonlinear = data.get("kind") == "nonlinear"
-    return {"model": data, "form": opts.get("form", "forced"),
+    return {"model": data, "form": spec.form,
             "excitation_frequency": float(wex), "delta": float(delta),
-            "speed_range": [float(v) for v in opts["speed_range"]],
-            "ds": float(opts.get("ds", 100.0)), "max_steps": int(opts.get("max_steps", 400)),
-            "ntst": opts.get("ntst", "auto"), "ncol": int(opts.get("ncol", 6)),
-            "max_frequency": float(opts.get("max_frequency", 2500.0)),
-            "outputs": list(opts.get("outputs", [])), "stop_on_loss": stop_on_loss,
+            "speed_range": [float(v) for v in spec.speed_range],
+            "ds": spec.ds, "max_steps": spec.max_steps, "ntst": spec.ntst,
+            "ncol": spec.ncol, "max_frequency": spec.max_frequency,
+            "outputs": list(spec.outputs or []), "stop_on_loss": stop_on_loss,
             "name": data["name"] if nonlinear else "linear_excited"}
 
 
-def _check_model(opts):
-    model = opts.get("model", "linear")
-    if model not in ("linear", "nonlinear"):
-        raise ValueError(f"model must be 'linear' or 'nonlinear', got {model!r}")
-    return model
-
-
-def _model_data(ctx, opts, group):
-    if _check_model(opts) == "nonlinear":
-        return pm.nonlinear_model_data(ctx, opts, log=ctx.log)
-    return pm.model_data(ctx, opts, log=ctx.log, h5file=group.file)
+def _model_data(ctx, spec, group):
+    if spec.model == "nonlinear":
+        return pm.nonlinear_model_data(ctx, spec, log=ctx.log)
+    return pm.model_data(ctx, spec, log=ctx.log, h5file=group.file)
 
 
 def _sweep(ctx, jobs, labels, on_done=None):
@@ -183,12 +133,10 @@ def _run_jobs(ctx, group, grid, jobs, labels, store) -> list:
 
 def run_continuation(ctx, spec, group) -> bool:
     """Periodic branches in rotor speed, one per (delta, Omega_ex) (Figs 4.3.1-4.3.2)."""
-    opts = _options(spec)
-    data = _model_data(ctx, opts, group)
-    if not opts.get("outputs"):
-        opts["outputs"] = [f"bearing.{ctx.rotor_bearings[0].name}.x"]
-    grid = [(d, w) for d in deltas(opts) for w in excitation_frequencies(opts)]
-    jobs = [_job(data, opts, w, d) for d, w in grid]
+    spec = _checked(spec)
+    data = _model_data(ctx, spec, group)
+    grid = [(d, w) for d in spec.delta_values for w in spec.excitation_frequency_values]
+    jobs = [_job(data, spec, w, d) for d, w in grid]
     labels = [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid]
     records = _run_jobs(ctx, group, grid, jobs, labels, store=True)
     index = [r.branch_index for r in records]
@@ -202,24 +150,23 @@ def run_continuation(ctx, spec, group) -> bool:
     write_dataset(group, "threshold_speed", th, "rad/s",
                   "first loss of stability along the branch (nan: stable throughout)", dims)
     write_dataset(group, "threshold_kind", kind, "1", "kind of the first loss", dims)
-    group.attrs.update({"model": _check_model(opts), "form": opts.get("form", "forced"),
-                        "outputs": list(opts["outputs"])})
+    group.attrs.update({"model": spec.model, "form": spec.form,
+                        "outputs": list(spec.outputs)})
     return all(i >= 0 for i in index)
 
 
 def run_stability_map(ctx, spec, group) -> bool:
     """Threshold speed of instability vs excitation frequency per delta (Fig 4.3.3), the
     unexcited threshold, the anti-resonance and Omega_cr2 - Omega_cr1."""
-    opts = _options(spec)
-    data = _model_data(ctx, opts, group)
-    model = _check_model(opts)
-    wex, dl = excitation_frequencies(opts), deltas(opts)
+    spec = _checked(spec)
+    data = _model_data(ctx, spec, group)
+    model = spec.model
+    wex, dl = spec.excitation_frequency_values, spec.delta_values
     grid = [(0.0, float(wex[0]))] + [(d, w) for d in dl for w in wex]
-    stop = not opts.get("store_branches", False)      # only the first loss is needed
-    jobs = [_job(data, opts, w, d, stop_on_loss=stop) for d, w in grid]
+    stop = not spec.store_branches               # only the first loss is needed
+    jobs = [_job(data, spec, w, d, stop_on_loss=stop) for d, w in grid]
     labels = ["unexcited"] + [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid[1:]]
-    records = _run_jobs(ctx, group, grid, jobs, labels,
-                        store=bool(opts.get("store_branches", False)))
+    records = _run_jobs(ctx, group, grid, jobs, labels, store=spec.store_branches)
     th = np.array([r.threshold for r in records], float)
     kinds = [r.kind for r in records]
     ok = [r.success for r in records]
@@ -250,21 +197,21 @@ def run_stability_map(ctx, spec, group) -> bool:
         write_dataset(group, f"anti_resonance_{key}", [a[key] for a in ar], units, desc,
                       ["delta"])
     if model == "nonlinear":
-        _mean_ring(ctx, spec, opts, data, wex, dl, T, group)
+        _mean_ring(ctx, spec, data, wex, dl, T, group)
     try:
-        cmp = campbell_comparison(ctx, opts, data, base, group.file)
+        cmp = campbell_comparison(ctx, spec, data, base, group.file)
     except (ValueError, RuntimeError, ArithmeticError) as err:   # the map stands alone
         ctx.log(f"{spec.name}: no Campbell comparison ({type(err).__name__}: {err})")
         group.attrs["campbell_comparison_error"] = f"{type(err).__name__}: {err}"
         cmp = {}
     for key, (value, units, desc) in cmp.items():
         write_dataset(group, key, value, units, desc)
-    group.attrs.update({"model": model, "form": opts.get("form", "forced"),
-                        "compare_with": str(opts.get("compare_with", ""))})
-    if opts.get("boundary", False) and model == "nonlinear":
+    group.attrs.update({"model": model, "form": spec.form,
+                        "compare_with": spec.compare_with or ""})
+    if spec.boundary and model == "nonlinear":
         ctx.log(f"{spec.name}: boundary tracing is available for model: linear only")
-    elif opts.get("boundary", False):
-        _boundary(ctx, opts, data, wex, dl, T, group)
+    elif spec.boundary:
+        _boundary(ctx, spec, data, wex, dl, T, group)
     for i, d in enumerate(dl):
         ctx.log(f"{spec.name}: delta {d:g}: anti-resonance at {ar[i]['frequency']:.1f} "
                 f"rad/s, gain {ar[i]['gain']:.1f} rad/s, width {ar[i]['width']:.1f} rad/s "
@@ -285,10 +232,10 @@ def _map_success(ctx, spec, ok, n_delta, group) -> bool:
     return bool(ok[0]) and bool(np.all(per_delta.any(axis=1)))
 
 
-def _mean_ring(ctx, spec, opts, data, wex, dl, T, group):
+def _mean_ring(ctx, spec, data, wex, dl, T, group):
     """Nonlinear model: per delta, the threshold with the rings held at their mean
-    deformation (``periodic_map.mean_ring_threshold``) and the threshold gain over it."""
-    mean = np.array([mean_ring_threshold(data, d, opts["speed_range"]) for d in dl])
+    deformation (``map.mean_ring_threshold``) and the threshold gain over it."""
+    mean = np.array([mean_ring_threshold(data, d, spec.speed_range) for d in dl])
     write_dataset(group, "mean_ring_threshold_speed", mean, "rad/s", "threshold speed "
                   "with the rings held still at their mean deformation (static foil-base "
                   "lobing: the ring's mean effect without the parametric one)", ["delta"])
@@ -322,19 +269,18 @@ def boundary_job(args: dict) -> dict:
             "evaluations": a.evaluations + b.evaluations}
 
 
-def _boundary(ctx, opts, data, wex, dl, T, group):
+def _boundary(ctx, spec, data, wex, dl, T, group):
     """Two-parameter boundary per delta from the map's largest finite threshold."""
     jobs, labels = [], []
     for i, d in enumerate(dl):
         if not np.any(np.isfinite(T[i])):
             continue
         k = int(np.nanargmax(T[i]))
-        base = _job(data, opts, wex[k], d)
+        base = _job(data, spec, wex[k], d)
         base["ntst"] = pm_mesh(base, wex[k])
         jobs.append(dict(base, start=(float(wex[k]), float(T[i, k])),
                          excitation_range=(float(wex[0]), float(wex[-1])),
-                         ds=float(opts.get("boundary_ds", 25.0)),
-                         max_steps=int(opts.get("boundary_max_steps", 80))))
+                         ds=spec.boundary_ds, max_steps=spec.boundary_max_steps))
         labels.append(f"boundary delta {d:g}")
     with make_executor(jobs=getattr(ctx, "jobs", 1) or 1,
                        scheduler=getattr(ctx, "scheduler", None)) as ex:

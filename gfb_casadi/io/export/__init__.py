@@ -1,7 +1,7 @@
 """``gfb export``: standalone C of a case's model for other tools (DESIGN section 4).
 
 ``export_case(case, out_dir)`` builds the case's rotor-bearing system
-(:func:`gfb_casadi.analysis.equilibrium.build_system`) and writes into ``out_dir``:
+(:func:`gfb_casadi.case.build.rotor_bearing_system`) and writes into ``out_dir``:
 
 ==========================  =============================================================
 ``gfb_model.c``, ``.h``     CasADi-generated C of the functions below (plain C99, -lm)
@@ -51,9 +51,9 @@ import casadi as ca
 import numpy as np
 
 from gfb_casadi import __version__, codegen
+from gfb_casadi.case import build
 from gfb_casadi.io.export import templates as tpl
-
-PARAM_NAMES = ("omega_bar", "accel_bar", "unbalance_factor", "load_factor")
+from gfb_casadi.models.system import PARAM_NAMES
 PERIODIC_TYPES = ("continuation", "stability_map")
 FORMAT = "gfb_casadi.export"
 FORMAT_VERSION = 1
@@ -142,20 +142,16 @@ def initial_speed(case, spec=None) -> float:
 
 
 def build_case_system(case, spec):
-    """(RotorBearingSystem, RunContext) of the case, with the source analysis's
-    unbalances (``unbalances`` or ``iso_grade``/``service_speed``/``node``)."""
-    from gfb_casadi.analysis.equilibrium import build_system
-    from gfb_casadi.run import RunContext
+    """The case's RotorBearingSystem, with the source analysis's unbalances
+    (``unbalances`` or ``iso_grade``/``service_speed``/``node``)."""
     if case.rotor is None:
         raise ExportError(f"case '{case.name}' has no rotor: nothing to export")
-    ctx = RunContext(case, ".", quiet=True)
-    unbalances = []
-    if spec is not None:
-        from gfb_casadi.analysis.transient import unbalances_of
-        unbalances = unbalances_of(ctx, spec)
-    system = build_system(ctx, spec, unbalances=unbalances)
+    model = build.rotor_model(case.rotor)
+    unbalances = build.unbalances(spec, model) if spec is not None else []
+    system = build.rotor_bearing_system(case, model, build.reduced_rotor(case, model), spec,
+                                        unbalances)
     system.compiled = False               # export never needs the cached library
-    return system, ctx
+    return system
 
 
 def initial_state(system, speed: float) -> tuple[np.ndarray, str, list[str]]:
@@ -275,9 +271,10 @@ def _function_table(funcs: list[ca.Function], info: dict) -> str:
 
 
 def _periodic_options(spec) -> tuple[int, str]:
-    ncol = int(getattr(spec, "ncol", 4) or 4) if spec is not None else 4
-    scheme = str(getattr(spec, "scheme", "gauss") or "gauss") if spec is not None else "gauss"
-    return ncol, scheme
+    """(ncol, scheme) of the exported collocation: the periodic analysis's, or 4, Gauss."""
+    if spec is None or spec.type not in PERIODIC_TYPES:
+        return 4, "gauss"
+    return spec.ncol, spec.scheme
 
 
 # --------------------------------------------------------------------------- entry
@@ -298,7 +295,7 @@ def export_case(case, out_dir, force: bool = False,
         raise ExportError(f"prefix {prefix!r}: must be a C identifier")
     out = check_out_dir(out_dir, force)
     spec = source_analysis(case)
-    system, _ = build_case_system(case, spec)
+    system = build_case_system(case, spec)
     speed = initial_speed(case, spec)
     say(f"system: {system.n_state} states, {len(system.bearings)} bearing(s); "
         f"initial state at {speed:g} rad/s")

@@ -219,3 +219,12 @@ def system_matrices(model, bearings: Sequence[BearingCoefficients], speed: float
     K = K + K_b. Works for a RotorModel and for a reduced model alike."""
     kb, cb = bearing_matrices(model, bearings, speed)
     return model.M, model.C + speed * model.G + cb, model.K + kb
+
+
+def iso1940_unbalance(grade_mm_per_s: float, rotor_mass: float, service_speed: float) -> float:
+    """Permissible residual unbalance m*e [kg m] of ISO 1940-1 balance grade G
+    [mm/s] for a rotor of mass [kg] at its maximum service speed [rad/s]:
+    e_per = G / Omega (G in m/s), U = m e_per."""
+    if service_speed <= 0:
+        raise ValueError("service_speed must be > 0 rad/s")
+    return rotor_mass * grade_mm_per_s * 1e-3 / service_speed

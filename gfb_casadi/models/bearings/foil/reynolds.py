@@ -42,7 +42,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-SCHEMES = ("upwind", "central")
+from .options import SCHEMES
+
 
 
 class ReynoldsGrid:

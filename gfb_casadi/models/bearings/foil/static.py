@@ -46,7 +46,9 @@ import casadi as ca
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from .reynolds import SCHEMES, ReynoldsGrid, smooth_max, smooth_max_slope
+from .options import (DEFAULT_CLAMP_WIDTH, DEFAULT_COUETTE, DEFAULT_SUBAMBIENT, FOIL_MODELS,
+                      SCHEMES, SUBAMBIENT)
+from .reynolds import ReynoldsGrid, smooth_max, smooth_max_slope
 
 T_ROT = np.array([[0.0, 1.0], [-1.0, 0.0]])   # (2.2.44): rotor (x, y) <- bearing (X, Y)
 
@@ -110,8 +112,9 @@ class FoilBearing:
     """
 
     def __init__(self, radius, length, clearance, foil_start_angle, ambient_pressure,
-                 viscosity, compliance, loss_factor, n_theta, n_z, couette="central",
-                 subambient_forces="discard", clamp_width=5e-4, foil_model="local"):
+                 viscosity, compliance, loss_factor, n_theta, n_z, couette=DEFAULT_COUETTE,
+                 subambient_forces=DEFAULT_SUBAMBIENT, clamp_width=DEFAULT_CLAMP_WIDTH,
+                 foil_model="local"):
         for name, val in (("radius", radius), ("length", length), ("clearance", clearance),
                           ("ambient_pressure", ambient_pressure), ("viscosity", viscosity),
                           ("clamp_width", clamp_width)):
@@ -125,9 +128,9 @@ class FoilBearing:
             raise ValueError(f"loss_factor must be >= 0, got {loss_factor}")
         if couette not in SCHEMES:
             raise ValueError(f"couette must be one of {SCHEMES}, got {couette!r}")
-        if subambient_forces not in ("discard", "integrate"):
+        if subambient_forces not in SUBAMBIENT:
             raise ValueError(f"subambient_forces must be 'discard' or 'integrate', got {subambient_forces!r}")
-        if foil_model not in ("local", "axial_mean"):
+        if foil_model not in FOIL_MODELS:
             raise ValueError(f"foil_model must be 'local' or 'axial_mean', got {foil_model!r}")
         if int(n_theta) < 12 or int(n_z) < 4:
             raise ValueError(f"mesh too coarse: n_theta = {n_theta} (need >= 12), n_z = {n_z} (need >= 4)")

@@ -54,7 +54,9 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from gfb_casadi.models.bearings.foil.reynolds import ReynoldsGrid, SCHEMES, smooth_max, theta_flux
+from .options import (DEFAULT_CLAMP_WIDTH, DEFAULT_COUETTE, DEFAULT_SUBAMBIENT, SCHEMES,
+                      SUBAMBIENT)
+from .reynolds import ReynoldsGrid, smooth_max, theta_flux
 
 
 def axial_shape(z, m_a: float):
@@ -107,9 +109,9 @@ class TransientGFB:
     n_z: int = 12
     model: str = "reduced"
     axial_shape: float = 1.0
-    couette: str = "central"
-    subambient_forces: str = "discard"
-    clamp_width: float = 1e-3
+    couette: str = DEFAULT_COUETTE
+    subambient_forces: str = DEFAULT_SUBAMBIENT
+    clamp_width: float = DEFAULT_CLAMP_WIDTH
     foil_model: str = "mean"
 
     def __post_init__(self):
@@ -120,8 +122,8 @@ class TransientGFB:
             raise ValueError("foil_model must be 'mean', or 'local' with model='full'")
         if self.couette not in SCHEMES:
             raise ValueError(f"couette must be one of {SCHEMES}, got {self.couette!r}")
-        if self.subambient_forces not in ("discard", "integrate"):
-            raise ValueError("subambient_forces must be 'discard' or 'integrate'")
+        if self.subambient_forces not in SUBAMBIENT:
+            raise ValueError(f"subambient_forces must be one of {SUBAMBIENT}")
 
     # ---- scales -------------------------------------------------------------------
     @property
