@@ -1,4 +1,4 @@
-# Quickstart: the two-disk steel rotor of DESIGN section 10 on linear bearings.
+# Quickstart: a two-disk steel rotor on linear bearings (the worked case of README.md).
 # Runs in a few seconds:  gfb run cases/quickstart.yaml --out out/
 name: quickstart
 rotor:

@@ -155,7 +155,7 @@ COMMANDS = {"run": _run, "validate": _validate, "info": _info, "plot": _plot,
 
 
 # Single-threaded BLAS unless the user says otherwise: for these matrix sizes threads
-# barely help, and on a shared machine OpenBLAS's default was 10-150x slower (DESIGN 4).
+# barely help, and on a shared machine OpenBLAS's default was 10-150x slower (docs/numerics.md).
 # Set before numpy is first imported (it is imported only below, on demand).
 THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_WAIT_POLICY": "passive"}
 

@@ -1,4 +1,4 @@
-"""CasADi Functions -> C -> shared library, with a content-hash cache (DESIGN section 4).
+"""CasADi Functions -> C -> shared library, with a content-hash cache (docs/numerics.md).
 
 ``compile_functions(functions, name)`` generates one C file holding the given Functions,
 compiles it with ``$GFB_CASADI_CC`` (default ``gcc``) and ``-O2 -shared -fPIC`` into the

@@ -62,7 +62,7 @@ def _scale_attrs(group, bearing: FoilBearing, load_bar, whirl_ratio):
 
 
 def write_table(group, t: dict):
-    """Write a coefficient_table dict with the layout of DESIGN section 6."""
+    """Write a coefficient_table dict with the layout of docs/results.md."""
     d2 = ["compliance", "bearing_number"]
     d4 = d2 + ["force_axis", "motion_axis"]
     write_dataset(group, "compliance", t["compliance"], "1", "alpha_f = p0 / (k_f c)")

@@ -83,13 +83,20 @@ def _speeds_of(spec):
     return np.linspace(spec.speed_range[0], spec.speed_range[1], spec.n_speeds)
 
 
-def run_modal(ctx, spec, group) -> bool:
-    """Eigenvalues, damped frequencies, log decrement, whirl and mode shapes at speeds."""
+def _modes(ctx, spec, group):
+    """The modes of the rotor on its bearings at the analysis's speeds, written:
+    (model, speeds, bearings, modes dict, shapes)."""
     model = ctx.rotor()
     speeds = _speeds_of(spec)
     bearings = ctx.bearing_coefficients(speeds)
     out, shapes = _modes_at(ctx, spec, speeds, bearings, model)
     _write_modes(group, speeds, out, spec.modes)
+    return model, speeds, bearings, out, shapes
+
+
+def run_modal(ctx, spec, group) -> bool:
+    """Eigenvalues, damped frequencies, log decrement, whirl and mode shapes at speeds."""
+    model, speeds, bearings, out, shapes = _modes(ctx, spec, group)
     write_dataset(group, "node_position", model.node_positions, "m",
                   "axial position of each node from the left end", dims=["node_position"])
     write_dataset(group, "direction", np.array(["x", "y"]), "1",
@@ -137,11 +144,7 @@ def _write_reduction_error(ctx, spec, sub, model, reduced, speeds, bearings):
 
 def run_campbell(ctx, spec, group) -> bool:
     """Damped natural frequencies vs speed, critical speeds and the threshold speed."""
-    model = ctx.rotor()
-    speeds = _speeds_of(spec)
-    bearings = ctx.bearing_coefficients(speeds)
-    out, _ = _modes_at(ctx, spec, speeds, bearings, model)
-    _write_modes(group, speeds, out, spec.modes)
+    _, speeds, _, out, _ = _modes(ctx, spec, group)
     crit = modal.critical_speeds(speeds, out["damped_frequency"], out["forward"])
     write_dataset(group, "critical_speeds", np.asarray(crit, dtype=float), "rad/s",
                   "speeds where a forward-whirl frequency crosses the synchronous line",

@@ -14,7 +14,7 @@ the order of the job list whatever the completion order; only the caller writes 
 
 This module imports nothing heavy at import time, so that worker processes can set
 ``OPENBLAS_NUM_THREADS=1`` and ``OMP_WAIT_POLICY=passive`` before numpy is loaded
-(on a shared 2-core machine their defaults were 25-150x slower, DESIGN section 4).
+(on a shared 2-core machine their defaults were 25-150x slower, docs/numerics.md).
 """
 from __future__ import annotations
 

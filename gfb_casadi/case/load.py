@@ -218,39 +218,37 @@ def _ntst(k, value, path, env):
     return integer(value, path, ge=1)
 
 
-def _bearings(k, value, path, env):
-    out, names = [], {}
-    for i, d in enumerate(sequence(value, path, nonempty=False)):
+def _named_items(value, path, what, check_name, nonempty):
+    """(path, mapping, type) of each entry of a list of named, typed blocks, after the
+    checks they share: a mapping with ``name`` and ``type``, names unique."""
+    names = {}
+    for i, d in enumerate(sequence(value, path, nonempty=nonempty)):
         p = f"{path}[{i}]"
         if not isinstance(d, dict):
-            raise CaseError(p, f"must be a mapping with name, type and the bearing's keys, "
+            raise CaseError(p, f"must be a mapping with name, type and the {what}'s keys, "
                                f"got {show(d)}")
-        mapping(d, p, tuple(d), ("name", "type"))     # keys are checked per type below
-        name = string(d["name"], join(p, "name"))
+        for key in ("name", "type"):
+            if d.get(key) is None:
+                raise CaseError(join(p, key), "required key missing")
+        name = check_name(d["name"], join(p, "name"))
         if name in names:
-            raise CaseError(join(p, "name"), f"duplicate bearing name '{name}' "
+            raise CaseError(join(p, "name"), f"duplicate {what} name '{name}' "
                                              f"(also {path}[{names[name]}])")
         names[name] = i
+        yield p, d
+
+
+def _bearings(k, value, path, env):
+    out = []
+    for p, d in _named_items(value, path, "bearing", string, nonempty=False):
         kind = string(d["type"], join(p, "type"), BEARING_TYPES)
         out.append(parse_block(BEARING_SPECS[kind], d, p, env))
     return tuple(out)
 
 
 def _analyses(k, value, path, env):
-    out, names = [], {}
-    for i, d in enumerate(sequence(value, path)):
-        p = f"{path}[{i}]"
-        if not isinstance(d, dict):
-            raise CaseError(p, f"must be a mapping with name, type and the analysis's "
-                               f"keys, got {show(d)}")
-        for key in ("name", "type"):
-            if d.get(key) is None:
-                raise CaseError(join(p, key), "required key missing")
-        name = _name(d["name"], join(p, "name"))
-        if name in names:
-            raise CaseError(join(p, "name"), f"duplicate analysis name '{name}' "
-                                             f"(also {path}[{names[name]}])")
-        names[name] = i
+    out = []
+    for p, d in _named_items(value, path, "analysis", _name, nonempty=True):
         kind = string(d["type"], join(p, "type"), ANALYSIS_TYPES)
         if kind in ROTOR_ANALYSES and env.n_node is None:
             raise CaseError(join(p, "type"), f"analysis type '{kind}' needs a rotor block")

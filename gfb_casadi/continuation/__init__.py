@@ -1,4 +1,4 @@
-"""Model-agnostic periodic-orbit engine (thesis 3.3, DESIGN sections 4 and 9).
+"""Model-agnostic periodic-orbit engine (thesis 3.3; docs/numerics.md, docs/python_api.md).
 
 Takes any CasADi ODE (``OdeProblem``), finds periodic orbits by orthogonal collocation
 (Gauss-Legendre or Radau IIA) and Newton, computes Floquet multipliers, continues
@@ -6,7 +6,8 @@ branches by pseudo-arclength with bifurcation detection, and stores branches in 
 It imports nothing from the rotor models, the case files or the CLI.
 
     solve_periodic(problem, guess, params, period=None, ntst=40, ncol=4, scheme="gauss")
-    continue_periodic(problem, orbit, free, ds, max_steps, bounds, path=file or Group)
+    continue_periodic(problem, orbit, free, ds, max_steps, bounds, path=file or Group,
+                      **ContinuationSettings fields)
     resume_periodic(problem, path)                  # continue a stored branch
     continue_equilibrium(problem, y0, params, free, ds, max_steps, bounds)
     eq.hopf_orbit_guess(k, amplitude)               # switch at a Hopf point
@@ -19,9 +20,11 @@ from .branch import Branch, PeriodicOrbit, SpecialPoint, read_branch
 from .bvp import PeriodicGuess, solve_periodic
 from .equilibrium import EquilibriumBranch, continue_equilibrium
 from .problem import OdeProblem, autonomise
+from .settings import ContinuationSettings
 from .switching import orbit_from_branch, period_doubling_guess
 
 __all__ = ["OdeProblem", "autonomise", "PeriodicGuess", "solve_periodic",
-           "continue_periodic", "resume_periodic", "continue_equilibrium",
+           "continue_periodic", "resume_periodic", "ContinuationSettings",
+           "continue_equilibrium",
            "EquilibriumBranch", "Branch", "PeriodicOrbit", "SpecialPoint", "read_branch",
            "orbit_from_branch", "period_doubling_guess"]

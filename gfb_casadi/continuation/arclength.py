@@ -18,16 +18,17 @@ from .branch import (BranchWriter, SpecialPoint, append_point, branch_from_group
                      empty_branch, find_branch_group, _open_group)
 from .bvp import PeriodicBVP
 from .newton import LINALG_ERRORS
+from .settings import ContinuationSettings
 
 
 class _Continuation:
     """State of one running continuation: bvp, current point, tangent, step, output."""
 
     def __init__(self, problem, bvp, z, t, ds, settings, bounds, writer, branch,
-                 progress, locate):
+                 progress):
         self.problem, self.bvp, self.z, self.t, self.ds = problem, bvp, z, t, ds
         self.settings, self.bounds, self.writer, self.branch = settings, bounds, writer, branch
-        self.progress, self.locate = progress, locate
+        self.progress = progress
         self.auto = not problem.forced
         self.F = None
         self.chord_iterations = self.newton_iterations = 0
@@ -37,7 +38,7 @@ class _Continuation:
     def record(self, orbit, t, ds):
         """Append a converged orbit with tangent t and step ds to file and memory."""
         self.s += abs(ds)
-        point = {"parameter": orbit.params[self.settings["free"]], "period": orbit.period,
+        point = {"parameter": orbit.params[self.settings.free], "period": orbit.period,
                  "multipliers": orbit.multipliers, "stable": orbit.stable,
                  "newton_iterations": orbit.newton_iterations,
                  "residual_norm": orbit.residual_norm, "step_size": ds,
@@ -51,12 +52,12 @@ class _Continuation:
         return len(self.branch) - 1
 
     def special(self, kind, index, orbit):
-        sp = SpecialPoint(kind, index, float(orbit.params[self.settings["free"]]),
+        sp = SpecialPoint(kind, index, float(orbit.params[self.settings.free]),
                           float(orbit.period), orbit.multipliers)
         self.branch.special_points.append(sp)
         if self.writer is not None:
             self.writer.add_special(sp)
-        self.log(f"  {kind} at {self.settings['free']} = {sp.parameter:.10g}")
+        self.log(f"  {kind} at {self.settings.free} = {sp.parameter:.10g}")
 
     def log(self, msg):
         if self.progress is not None:
@@ -73,11 +74,11 @@ class _Continuation:
         bvp.set_phase_reference(z)
         res = None
         if F is not None:
-            res = bvp.solve_chord(F, z + ds * t, tol=st["tol"], max_iter=3 * st["max_iter"])
+            res = bvp.solve_chord(F, z + ds * t, tol=st.tol, max_iter=3 * st.max_iter)
             res.solver = None           # keep no reference to the old chord matrix
             self.chord_iterations += res.iterations
         if res is None or not res.success:
-            res = bvp.solve(z + ds * t, tol=st["tol"], max_iter=st["max_iter"])
+            res = bvp.solve(z + ds * t, tol=st.tol, max_iter=st.max_iter)
             self.newton_iterations += res.iterations
         if not res.success:
             return res, None
@@ -104,7 +105,7 @@ class _Continuation:
                 return value(orb, t), (orb, t)
 
             phi_a, phi_b = value(orbit_a, t_a), value(orbit_b, t_b)
-            best = bif.secant_locate(value_at, ds, phi_a, phi_b) if self.locate else None
+            best = bif.secant_locate(value_at, ds, phi_a, phi_b)
             if best is not None:
                 found.append((best[0], kind, best[1]))
         s_a = self.s
@@ -131,14 +132,14 @@ class _Continuation:
             if not res.success:
                 self.log(f"  step {self.ds:.3g} failed ({res.message}); halving")
                 self.ds /= 2
-                if abs(self.ds) < st["ds_min"]:
-                    return f"step size below ds_min ({st['ds_min']:g}): {res.message}"
+                if abs(self.ds) < st.ds_min:
+                    return f"step size below ds_min ({st.ds_min:g}): {res.message}"
                 continue
             steps += 1
             t_new = self.bvp.tangent(self.bvp.bordered(F, res.z), self.t)
             orbit = self.bvp.orbit(res.z, res, F)
             missed = []
-            if st["locate"]:
+            if st.locate:
                 kinds = bif.detect_orbit(
                     bif.orbit_signature(orbit_a.multipliers, self.auto),
                     bif.orbit_signature(orbit.multipliers, self.auto), self.t[-1],
@@ -150,20 +151,20 @@ class _Continuation:
             for kind in missed:                 # detected but not located: keep at b
                 self.log(f"  {kind} detected but not located; recorded at point {idx}")
                 self.special(kind, idx, orbit)
-            p = orbit.params[st["free"]]
-            self.log(f"point {idx}: {st['free']} = {p:.8g}, period = {orbit.period:.8g}, "
+            p = orbit.params[st.free]
+            self.log(f"point {idx}: {st.free} = {p:.8g}, period = {orbit.period:.8g}, "
                      f"ds = {self.ds:.3g}, newton {res.iterations}, "
                      f"{'stable' if orbit.stable else 'unstable'}")
             self.z, self.t, self.F, orbit_a = res.z, t_new, F, orbit
-            if res.iterations <= st["fast_iterations"]:
-                self.ds = float(np.sign(self.ds) * min(abs(self.ds) * 1.5, st["ds_max"]))
-            if st.get("stop_on_loss") and not orbit.stable and np.any(self.branch.stable):
+            if res.iterations <= st.fast_iterations:
+                self.ds = float(np.sign(self.ds) * min(abs(self.ds) * 1.5, st.ds_max))
+            if st.stop_on_loss and not orbit.stable and np.any(self.branch.stable):
                 return "stability lost (stop_on_loss)"
             if not self.in_bounds(self.bvp.unpack(self.z)[2]):
                 return "parameter left its bounds"
-            if st["max_period"] and orbit.period > st["max_period"]:
-                return f"period above max_period ({st['max_period']:g})"
-            if st["adapt_every"] and (len(self.branch) % st["adapt_every"] == 0):
+            if st.max_period and orbit.period > st.max_period:
+                return f"period above max_period ({st.max_period:g})"
+            if st.adapt_every and (len(self.branch) % st.adapt_every == 0):
                 self.adapt_mesh()
         return "max_steps reached"
 
@@ -183,33 +184,25 @@ class _Continuation:
         self.t = t / np.sqrt(new.inner(t, t))
 
 
-def _settings(free, orbit, problem, ds_min, ds_max, tol, max_iter, adapt_every,
-              max_period, locate, chord=True, linear_solver="auto", stop_on_loss=False):
-    return {"free": free, "ntst": orbit.ntst, "ncol": orbit.ncol, "scheme": orbit.scheme,
-            "ds_min": ds_min, "ds_max": ds_max, "tol": tol, "max_iter": max_iter,
-            "adapt_every": adapt_every, "max_period": max_period or 0.0,
-            "locate": locate, "autonomous": not problem.forced, "problem": problem.name,
-            "fast_iterations": 3 if not chord else 5, "linear_solver": linear_solver,
-            "period_multiple": getattr(problem, "period_multiple", 1),
-            "floquet_floor": getattr(problem, "floquet_floor", 0.0),
-            "stop_on_loss": bool(stop_on_loss)}
-
-
 def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
                       path=None, ds_min=1e-6, ds_max=None, tol=1e-9, max_iter=8,
                       adapt_every=0, max_period=None, locate=True, progress=None,
                       linear_solver="auto", stop_on_loss=False):
     """Continue the periodic ``orbit`` of ``problem`` in parameter ``free``.
 
-    ds: first step (its sign sets the direction of the free parameter); bounds:
-    {name: (lo, hi)}; path: HDF5 file path or h5py Group (the analysis group) to append
-    every point to; progress: callable(str) for progress lines; stop_on_loss: end the
-    branch at its first unstable point after a stable one (a stability map needs no
-    more; the loss is located first). Returns a Branch whose ``stop_reason`` says why it
-    ended (also stored in the file).
+    ds: first step (its sign sets the direction of the free parameter); max_steps: the
+    most points; bounds: {name: (lo, hi)}; path: HDF5 file path or h5py Group (the
+    analysis group) to append every point to; progress: callable(str) for progress
+    lines; the other keywords are the fields of :class:`ContinuationSettings` (ds_max
+    default 10 |ds|). Returns a Branch whose ``stop_reason`` says why it ended (also
+    stored in the file).
     """
     bounds = dict(bounds or {})
-    ds_max = abs(ds) * 10 if ds_max is None else ds_max
+    st = ContinuationSettings(free, ds_min=ds_min,
+                              ds_max=abs(ds) * 10 if ds_max is None else ds_max, tol=tol,
+                              max_iter=max_iter, adapt_every=adapt_every,
+                              max_period=max_period or 0.0, locate=locate,
+                              linear_solver=linear_solver, stop_on_loss=stop_on_loss)
     bvp = PeriodicBVP(problem, problem.param_vector(orbit.params), orbit.ntst, orbit.ncol,
                       orbit.scheme, orbit.mesh, free=free, linear_solver=linear_solver)
     Y = orbit.state[:-1]
@@ -227,20 +220,15 @@ def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
     if t is None or t.size != z.size:
         t = np.zeros(z.size)
     ds = abs(ds)
-    settings = _settings(free, orbit, problem, ds_min, ds_max, tol, max_iter,
-                         adapt_every, max_period, locate, linear_solver=linear_solver,
-                         stop_on_loss=stop_on_loss)
-    settings["bounds"] = json.dumps({k: [float(v[0]), float(v[1])]
-                                     for k, v in bounds.items()})
+    attrs = st.attributes(orbit, problem, bounds)
     n_time, n = orbit.state.shape
     writer = None
     if path is not None:
-        writer = BranchWriter(path, settings, n_time, n, z.size, problem.state_names,
+        writer = BranchWriter(path, attrs, n_time, n, z.size, problem.state_names,
                               problem.param_names)
-    branch = empty_branch(free, problem.state_names, problem.param_names, settings,
+    branch = empty_branch(free, problem.state_names, problem.param_names, attrs,
                           n_time, n, z.size)
-    cont = _Continuation(problem, bvp, z, t, ds, settings, bounds, writer, branch,
-                         progress, locate)
+    cont = _Continuation(problem, bvp, z, t, ds, st, bounds, writer, branch, progress)
     cont.F, F0 = F0, None           # only cont holds it: its arrays are large
     cont.record(orbit, t, 0.0)
     return _finish(cont, 0 if start_error else max_steps, orbit, start_error)
@@ -275,31 +263,22 @@ def resume_periodic(problem, target, max_steps=100, index=None, progress=None,
     fh, group = _open_group(target)
     g = find_branch_group(group if fh is None else fh, index)
     old = branch_from_group(g)
-    st = old.settings
-    settings = {k: st[k] for k in ("free", "ntst", "ncol", "scheme", "ds_min", "ds_max",
-                                   "tol", "max_iter", "adapt_every", "max_period",
-                                   "locate", "autonomous", "problem", "period_multiple",
-                                   "fast_iterations", "linear_solver")}
-    settings["linear_solver"] = str(settings["linear_solver"])
-    settings["stop_on_loss"] = bool(st.get("stop_on_loss", False))
-    settings["bounds"] = str(st.get("bounds", "{}"))
-    settings["scheme"] = str(settings["scheme"])
-    settings["free"] = str(settings["free"])
-    m = int(settings["ncol"])
+    attrs = old.settings
+    st = ContinuationSettings.from_attributes(attrs)
+    m = int(attrs["ncol"])
     mesh = old.tau[-1][::m]
     p = old.params[-1]
-    bvp = PeriodicBVP(problem, p, int(settings["ntst"]), m, settings["scheme"], mesh,
-                      free=settings["free"], linear_solver=settings["linear_solver"])
+    bvp = PeriodicBVP(problem, p, int(attrs["ntst"]), m, str(attrs["scheme"]), mesh,
+                      free=st.free, linear_solver=st.linear_solver)
     z = bvp.pack(old.state[-1][:-1], old.period[-1] if not problem.forced else None)
     t = old.tangent[-1]
-    ds = float(old.step_size[-1]) or float(settings["ds_max"]) / 10
-    if int(old.newton_iterations[-1]) <= int(settings["fast_iterations"]):
-        ds = min(ds * 1.5, float(settings["ds_max"]))   # the rule of _Continuation.run
+    ds = float(old.step_size[-1]) or st.ds_max / 10
+    if int(old.newton_iterations[-1]) <= st.fast_iterations:
+        ds = min(ds * 1.5, st.ds_max)                  # the rule of _Continuation.run
     if bounds is None:
-        bounds = {k: tuple(v) for k, v in json.loads(settings["bounds"]).items()}
+        bounds = {k: tuple(v) for k, v in json.loads(str(attrs.get("bounds", "{}"))).items()}
     writer = _Reopened(fh, g)
-    cont = _Continuation(problem, bvp, z, t, ds, settings, bounds, writer, old,
-                         progress, bool(settings["locate"]))
+    cont = _Continuation(problem, bvp, z, t, ds, st, bounds, writer, old, progress)
     cont.F = bvp.factor(z)
     res_orbit = bvp.orbit(z, _Converged(int(old.newton_iterations[-1]),
                                         float(old.residual_norm[-1])), cont.F)

@@ -1,4 +1,4 @@
-"""Test functions, detection and location of special points (DESIGN section 4).
+"""Test functions, detection and location of special points (docs/numerics.md).
 
 Periodic orbits (multipliers ``mu``, the trivial one removed for autonomous problems):
 - fold: the free parameter's tangent component changes sign;

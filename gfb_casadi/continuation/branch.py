@@ -1,6 +1,6 @@
 """PeriodicOrbit, SpecialPoint and Branch objects, and the HDF5 branch layout.
 
-DESIGN section 6: a branch group ``/<analysis>/branches/<k>/`` holds, per point,
+The layout (docs/results.md): a branch group ``/<analysis>/branches/<k>/`` holds, per point,
 ``parameter`` (n_point,), ``period``, ``multipliers`` (n_point, n_mult, complex),
 ``stable``, ``newton_iterations``, ``residual_norm``, ``step_size``,
 ``amplitude_max``/``amplitude_min`` (n_point, n_output: the states),
@@ -56,13 +56,10 @@ class PeriodicOrbit:
     z: np.ndarray | None = field(default=None, repr=False)
     tangent: np.ndarray | None = field(default=None, repr=False)
 
-    @property
-    def amplitude_max(self) -> np.ndarray:
-        return self.state.max(axis=0)
-
-    @property
-    def amplitude_min(self) -> np.ndarray:
-        return self.state.min(axis=0)
+    amplitude_max = property(lambda self: self.state.max(axis=-2),
+                             doc="(..., n_state) maximum over the period of each state")
+    amplitude_min = property(lambda self: self.state.min(axis=-2),
+                             doc="(..., n_state) minimum over the period of each state")
 
 
 @dataclass
@@ -107,14 +104,8 @@ class Branch:
     def message(self) -> str:
         return self.stop_reason
 
-    @property
-    def amplitude_max(self) -> np.ndarray:
-        return self.state.max(axis=1)
-
-    @property
-    def amplitude_min(self) -> np.ndarray:
-        return self.state.min(axis=1)
-
+    amplitude_max = PeriodicOrbit.amplitude_max          # (n_point, n_state)
+    amplitude_min = PeriodicOrbit.amplitude_min
     def __len__(self) -> int:
         return len(self.parameter)
 

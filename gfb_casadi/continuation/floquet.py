@@ -5,7 +5,7 @@ interior points, last point) is condensed to the transfer matrix ``Gamma_i`` wit
 ``y_{i+1} = Gamma_i y_i``; the multipliers are the eigenvalues of the periodic product
 ``Gamma_{N-1} ... Gamma_0`` (the discrete monodromy matrix).
 
-Accuracy with a wide spread of multipliers (DESIGN section 4): the explicit product loses
+Accuracy with a wide spread of multipliers (docs/numerics.md): the explicit product loses
 every multiplier below about ``eps * prod ||Gamma_i||``. When the computed spectrum says
 this happened, the product is instead split into ``L`` groups, each formed explicitly
 with a moderate spread, and the multipliers are taken from the lifted block-cyclic

@@ -3,7 +3,7 @@
 The collocation block ``A = dR/dY`` (thesis 2.5.26 without its border) is factored once
 per linearisation, by one of
 - ``SparseLU``: SuperLU on the assembled CSC matrix with the ``MMD_AT_PLUS_A`` ordering
-  (DESIGN section 4: 10-300x less time than the default ordering); best for sparse df/dy;
+  (docs/numerics.md: 10-300x less time than the default ordering); best for sparse df/dy;
 - ``CondensedLU``: per-interval dense LU (LAPACK) of the interior + end columns, which
   condenses each interval to ``y_{i+1} = Gamma_i y_i + g_i`` (thesis 2.5.27, 2.5.30),
   then eliminates the block-cyclic system in the mesh values with row pivoting

@@ -1,7 +1,7 @@
 """Writing periodic-analysis results: branches computed in workers, threshold tables.
 
 Workers return in-memory engine Branches; only the parent writes, through the engine's
-``BranchWriter`` so that the layout is the one ``read_branch`` reads (DESIGN section 6),
+``BranchWriter`` so that the layout is the one ``read_branch`` reads (docs/results.md),
 plus ``output_max``/``output_min`` (n_point, n_output, m) of the named outputs.
 """
 from __future__ import annotations

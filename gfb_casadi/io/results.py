@@ -1,4 +1,4 @@
-"""HDF5 result files (DESIGN section 6).
+"""HDF5 result files (docs/results.md).
 
 One file per case run. Root attributes describe the file; each analysis writes one group
 named after it. Every dataset carries ``units`` and ``description`` attributes, and
@@ -52,7 +52,7 @@ def model_hash(case_text: str) -> str:
 
 
 def open_results(path, case_text: str, mode: str = "w") -> h5py.File:
-    """Open a result file and write the root attributes (DESIGN section 6).
+    """Open a result file and write the root attributes (docs/results.md).
 
     mode "w" creates (truncates) the file; "a" reopens an existing one (``--resume``),
     keeping its groups. Points are written directly, so an interrupted run leaves a

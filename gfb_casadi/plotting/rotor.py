@@ -5,7 +5,7 @@ from __future__ import annotations
 import h5py
 import numpy as np
 
-from .common import pyplot, save
+from .common import finish, pyplot, save
 
 WHIRL_MARKERS = {1: ("^", "forward whirl"), -1: ("v", "backward whirl"),
                  0: ("o", "whirl undetermined")}
@@ -23,13 +23,8 @@ def _stability(group, out_dir, title):
     threshold = group["threshold_speed"][()] if "threshold_speed" in group else np.nan
     if np.isfinite(threshold):
         ax.axvline(threshold, color="r", ls="--", label=f"threshold {threshold:.4g} rad/s")
-    ax.set_xlabel("rotor speed [rad/s]")
-    ax.set_ylabel("logarithmic decrement [-]")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return save(fig, group, out_dir, "stability")
+    return finish(fig, ax, group, out_dir, "stability", "rotor speed [rad/s]",
+                  "logarithmic decrement [-]", title)
 
 
 def _campbell_figure(group, out_dir):
@@ -55,13 +50,9 @@ def _campbell_figure(group, out_dir):
                         fontsize=8, color="r")
     ax.set_xlim(speed.min(), speed.max())
     ax.set_ylim(0, np.nanmax(freq) * 1.05 if np.isfinite(freq).any() else 1.0)
-    ax.set_xlabel("rotor speed [rad/s]")
-    ax.set_ylabel("damped natural frequency [rad/s]")
-    ax.set_title(f"Campbell diagram: {group.name.strip('/')}")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return save(fig, group, out_dir, "campbell")
+    return finish(fig, ax, group, out_dir, "campbell", "rotor speed [rad/s]",
+                  "damped natural frequency [rad/s]",
+                  f"Campbell diagram: {group.name.strip('/')}")
 
 
 def _mode_shapes(group, out_dir):

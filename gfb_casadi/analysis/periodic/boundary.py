@@ -71,6 +71,25 @@ def critical_angle(prob, model, form, x, delta, ntst, ncol) -> float:
     return float(abs(np.angle(mu[np.argmax(np.abs(mu))])))
 
 
+def _correct(g, xp, t, h, tol):
+    """Newton on ``[g(x) = 0, t . (x - xp) = 0]`` from the predictor ``xp``: (x, number of
+    iterations), or (None, iterations) when it fails."""
+    xc = xp.copy()
+    for it in range(1, 8):
+        gv = g(xc)
+        if not np.isfinite(gv):
+            return None, it
+        A = np.array([g.grad(xc, h), t])
+        try:
+            dx = np.linalg.solve(A, -np.array([gv, t @ (xc - xp)]))
+        except np.linalg.LinAlgError:
+            return None, it
+        xc = xc + dx
+        if abs(gv) < tol and np.max(np.abs(dx)) < 1e-6 * (1 + np.max(np.abs(xc))):
+            return xc, it
+    return None, 7
+
+
 def trace_boundary(prob, model, form, start, delta, ds=25.0, direction=1.0,
                    bounds=((0.0, np.inf), (0.0, np.inf)), max_steps=200, ntst=12,
                    ncol=6, h=0.05, tol=1e-7, ds_min=0.5, ds_max=None) -> BoundaryCurve:
@@ -90,26 +109,10 @@ def trace_boundary(prob, model, form, start, delta, ds=25.0, direction=1.0,
         t = -t
     reason = "max_steps reached"
     for _ in range(max_steps):
-        xp = x + ds * t
-        xc, ok, it = xp.copy(), False, 0
-        for it in range(1, 8):
-            gv = g(xc)
-            if not np.isfinite(gv):
-                break
-            gr = g.grad(xc, h)
-            A = np.array([gr, t])
-            rhs = -np.array([gv, t @ (xc - xp)])
-            try:
-                dx = np.linalg.solve(A, rhs)
-            except np.linalg.LinAlgError:
-                break
-            xc = xc + dx
-            if abs(gv) < tol and np.max(np.abs(dx)) < 1e-6 * (1 + np.max(np.abs(xc))):
-                ok = True
-                break
-        if not ok:
-            ds /= 2
-            if ds < ds_min:
+        xc, it = _correct(g, x + ds * t, t, h, tol)
+        if xc is None:                       # halve the step and retry, down to ds_min
+            ds = ds / 2 if ds / 2 >= ds_min else None
+            if ds is None:
                 reason = "step below ds_min"
                 break
             continue

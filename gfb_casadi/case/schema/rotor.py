@@ -48,12 +48,12 @@ class ShaftSectionSpec:
     material: Material = key("material", None, doc="a key of `rotor.materials`; may be "
                              "left out when only one material is defined",
                              default_doc="the only material")
-    stiffness_outer_diameter: float | None = key(
-        "num", None, "m", "outer diameter that carries the bending (thesis Table 2.4.1)",
-        default_doc="outer_diameter", gt=0)
-    stiffness_inner_diameter: float | None = key(
-        "num", None, "m", "inner diameter of the stiffness section",
-        default_doc="inner_diameter", ge=0)
+    stiffness_outer_diameter: float | None = key("num", None, "m", "outer diameter that "
+                                                 "carries the bending (thesis Table 2.4.1)",
+                                                 default_doc="outer_diameter", gt=0)
+    stiffness_inner_diameter: float | None = key("num", None, "m", "inner diameter of the "
+                                                 "stiffness section",
+                                                 default_doc="inner_diameter", ge=0)
     shear_factor: float | None = key("num", None, "-", "Timoshenko shear factor",
                                      default_doc="Cowper's formula", gt=0)
 

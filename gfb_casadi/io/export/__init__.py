@@ -1,4 +1,4 @@
-"""``gfb export``: standalone C of a case's model for other tools (DESIGN section 4).
+"""``gfb export``: standalone C of a case's model for other tools (docs/numerics.md).
 
 ``export_case(case, out_dir)`` builds the case's rotor-bearing system
 (:func:`gfb_casadi.case.build.rotor_bearing_system`) and writes into ``out_dir``:

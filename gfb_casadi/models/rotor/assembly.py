@@ -67,8 +67,21 @@ def dofs(nodes: Sequence[int] | int, kinds: Sequence[int] = (X, Y, PHI_X, PHI_Y)
     return np.sort((N_DOF_NODE * nodes[:, None] + np.asarray(kinds, dtype=int)[None, :]).ravel())
 
 
+class NodeLayout:
+    """Node count and full-model DOF count of a rotor (``node_positions`` (n_node,) m)."""
+
+    @property
+    def n_node(self) -> int:
+        return len(self.node_positions)
+
+    @property
+    def ndof(self) -> int:
+        """DOFs of the full model, ``4 n_node`` (a reduced model's size is ``M.shape[0]``)."""
+        return N_DOF_NODE * self.n_node
+
+
 @dataclass
-class RotorModel:
+class RotorModel(NodeLayout):
     """Assembled rotor. Matrices (ndof, ndof) in SI; ndof = 4 * n_node.
 
     M mass, K stiffness, G gyroscopic (skew; force ``speed * G @ qdot`` on the left),
@@ -82,14 +95,6 @@ class RotorModel:
     disks: tuple = field(default_factory=tuple)
     rayleigh_alpha: float = 0.0
     rayleigh_beta: float = 0.0
-
-    @property
-    def n_node(self) -> int:
-        return len(self.node_positions)
-
-    @property
-    def ndof(self) -> int:
-        return N_DOF_NODE * self.n_node
 
     @property
     def total_mass(self) -> float:

@@ -17,14 +17,14 @@ import scipy.linalg
 
 from gfb_casadi.conventions import N_DOF_NODE
 
-from .assembly import BearingCoefficients, dofs, system_matrices
+from .assembly import BearingCoefficients, NodeLayout, dofs, system_matrices
 
 
 CLUSTER_TOL = 1e-8   # relative gap below which fixed-interface eigenvalues are equal
 
 
 @dataclass
-class ReducedModel:
+class ReducedModel(NodeLayout):
     """Reduced rotor. M, K, G, C: (n_r, n_r); T: (ndof_full, n_r), q_full = T q_r.
 
     master_dofs: (n_master,) full-model DOF indices kept as physical coordinates (the
@@ -40,15 +40,6 @@ class ReducedModel:
     n_modes: int
     node_positions: np.ndarray
     method: str
-
-    @property
-    def n_node(self) -> int:
-        return len(self.node_positions)
-
-    @property
-    def ndof(self) -> int:
-        """DOFs of the *full* model (the reduced size is ``M.shape[0]``)."""
-        return N_DOF_NODE * self.n_node
 
     def expand(self, q_r: np.ndarray) -> np.ndarray:
         """Full-model vector(s) from reduced ones: (n_r, ...) -> (ndof_full, ...)."""

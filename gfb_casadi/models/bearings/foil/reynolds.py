@@ -1,7 +1,7 @@
 """Finite-difference operators of the compressible isothermal Reynolds equation.
 
 The dimensionless Reynolds equation of a gas bearing (thesis (2.1.11) and (2.2.3), with
-the axial factor ``(R/L_b)**2`` of DESIGN section 5, not the printed ``R/L_b``) reads, in
+the axial factor ``(R/L_b)**2`` (docs/models.md), not the printed ``R/L_b``) reads, in
 conservative form,
 
     d/dtheta( p h^3 dp/dtheta ) + (R/L)^2 d/dz( p h^3 dp/dz ) - Lambda d/dtheta(p h)

@@ -2,7 +2,7 @@
 
 A vertical periodic load ``F = F0 (1 + sin(Omega_ex t))`` squeezes the bearing ring
 (Fig 2.3.1); its horizontal and vertical radial displacements are (2.3.4), with the
-constant ``4.2e11`` of the thesis read as ``2 E_ring`` (DESIGN section 5):
+constant ``4.2e11`` of the thesis read as ``2 E_ring`` (docs/models.md):
 
     dh(t) = F0 R_o^3 / (4 E I_r) (2 k2^2/pi - k2 + k1/2) (1 + sin(Omega_ex t))
     dv(t) = -F0 R_o^3 / (4 E I_r) (pi k1/4 - 2 k2^2/pi) (1 + sin(Omega_ex t))

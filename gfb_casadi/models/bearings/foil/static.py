@@ -1,7 +1,7 @@
 """Gas foil bearing, linear approach (thesis 2.2): static equilibrium under load and the
 8 dynamic coefficients from the linearisation of the same discrete residual.
 
-Normalisations (thesis 2.2, DESIGN section 5): ``p = p/p0``, ``h = h/c``, ``z = z/L_b``,
+Normalisations (thesis 2.2, docs/models.md): ``p = p/p0``, ``h = h/c``, ``z = z/L_b``,
 bearing number ``Lambda = 6 mu Omega R^2 / (p0 c^2)``, whirl ratio ``gamma = nu / Omega``,
 load ``W_bar = W / (p0 R^2)``, ``K_bar = K c / (p0 R^2)``, ``C_bar = C c Omega / (p0 R^2)``,
 compliance ``alpha_f = p0 / (k_f c) = 1 / k_bar_f`` (k_f: pressure per deflection, N/m^3),

@@ -3,7 +3,7 @@
 Two discretisations of the same film + foil equations, both as CasADi SX expressions:
 
 * ``model="reduced"``: axial Galerkin reduction (2.1.24)-(2.1.27) with the corrected shape
-  function of DESIGN section 5, ``p - 1 = P(theta, tau) * phi(z)`` on ``z in [0, 1/2]``,
+  function of docs/models.md, ``p - 1 = P(theta, tau) * phi(z)`` on ``z in [0, 1/2]``,
   ``phi(z) = (1 - w)(1 - (2z)^(2i)) + w (1 - (2z)^(2i+2))``, ``i = floor(m_a)``,
   ``w = m_a - i``.  The reduced Reynolds equation (obtained by multiplying (2.1.11) with
   ``phi`` and integrating over ``z``, the axial term by parts) is::
@@ -12,7 +12,7 @@ Two discretisations of the same film + foil equations, both as CasADi SX express
                                 - Obar d/dth[(F1 + F2 P) h]
 
   with the shape integrals ``F_k = int phi^k dz``, ``G_k = int phi^(k-2) phi'^2 dz``
-  (:func:`axial_shape_integrals`).  The axial factor is ``(R/L)^2`` (DESIGN section 5).
+  (:func:`axial_shape_integrals`).  The axial factor is ``(R/L)^2`` (docs/models.md).
 * ``model="full"``: the 2-D finite-difference model (2.1.22)-(2.1.23) on the half bearing
   ``z in [0, 1/2]`` (symmetry at ``z = 0``, ambient at ``z = 1/2``), used to check the
   reduction.
@@ -31,7 +31,7 @@ intervals on the half length), states at ``j = 0..n_z-1``.
 
 Foil (2.1.12): ``pbar_m = cbar_f dq/dtau + kbar_f q`` with ``kbar_f = 1/alpha_f``
 (``alpha_f = p0 / (k_f c)``) and ``pbar_m = smooth_max(2 int_0^1/2 (p - 1) dz)``: the foil is
-loaded only by positive gauge pressure (DESIGN section 5).  The foil damping is an input:
+loaded only by positive gauge pressure (docs/models.md).  The foil damping is an input:
 ``cbar_f = eta kbar_f / nubar`` is the viscous equivalent of the loss factor at the
 frequency ``nubar`` (:meth:`TransientGFB.foil_damping`, synchronous by default).  With
 ``compliance = 0`` the foil is rigid and has no states.
@@ -216,7 +216,7 @@ class TransientGFB:
         pres = s[:self.n_pressure]
         zero = ca.SX.zeros(1)
         # foil at the clamped ends: the foil law with p = p0 there, q = alpha smooth_max(0)
-        # (= alpha d/2, i.e. 0 to the smoothing width; DESIGN 5 "Foil fixed end")
+        # (= alpha d/2, i.e. 0 to the smoothing width; docs/models.md "Foil fixed end")
         q_end = 0.0 if self.rigid_foil else self.compliance * float(smooth_max(0.0, d))
         moved = base is not None or base_rate is not None
         qr = (ca.DM.zeros(n + 1) if base is None else base) if moved else None

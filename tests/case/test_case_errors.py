@@ -7,7 +7,7 @@ import yaml
 
 from gfb_casadi import cli, run
 
-QUICKSTART = Path(__file__).resolve().parents[1] / "cases" / "quickstart.yaml"
+QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 
 
 def base():

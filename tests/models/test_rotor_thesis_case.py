@@ -11,7 +11,7 @@ from gfb_casadi.models.rotor import reduction
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_rotor,
                                      constant_bearing)
 
-CASE = pathlib.Path(__file__).resolve().parent.parent / "cases" / "thesis_rotor_linear.yaml"
+CASE = pathlib.Path(__file__).resolve().parents[2] / "cases" / "thesis_rotor_linear.yaml"
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ from gfb_casadi.analysis import modal
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_rotor,
                                      constant_bearing, disk_from_geometry)
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 QUICKSTART = ROOT / "cases" / "quickstart.yaml"
 PLOTS = ["modes_modeshapes", "modes_stability", "campbell_campbell", "campbell_stability",
          "unbalance_bode"]

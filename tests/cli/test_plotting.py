@@ -32,8 +32,10 @@ def campbell_file(tmp_path):
 
 def test_campbell_figure_content(campbell_file, tmp_path, monkeypatch):
     figs = []
-    monkeypatch.setattr(rotor, "save", lambda fig, group, out_dir, kind:
-                        figs.append((kind, fig)) or common.plot_path(group, out_dir, kind))
+    record = lambda fig, group, out_dir, kind: (figs.append((kind, fig))  # noqa: E731
+                                                or common.plot_path(group, out_dir, kind))
+    monkeypatch.setattr(rotor, "save", record)
+    monkeypatch.setattr(common, "save", record)
     with h5py.File(campbell_file, "r") as f:
         paths = plotting.plot_group(f["camp"], tmp_path)
         assert plotting.plot_group(f["other"], tmp_path) == []

@@ -95,7 +95,7 @@ def thesis_data(tmp_path_factory):
     from gfb_casadi.case import load_case
     from gfb_casadi.run import RunContext
     from pathlib import Path
-    case = load_case(Path(__file__).parents[1] / "cases" / "thesis_stability_fig431.yaml")
+    case = load_case(Path(__file__).parents[2] / "cases" / "thesis_stability_fig431.yaml")
     ctx = RunContext(case, tmp_path_factory.mktemp("pm"), quiet=True)
     spec = dataclasses.replace(case.analysis("branches_d02"), speed_range=(9500.0, 12000.0),
                                table_points=6)

@@ -15,7 +15,7 @@ from gfb_casadi.continuation import (continue_periodic, read_branch, resume_peri
                                      solve_periodic)
 from gfb_casadi.continuation.examples import hopf_normal_form, hopf_orbit
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(autouse=True)

@@ -15,7 +15,7 @@ from gfb_casadi.case.schema import keys_of
 from gfb_casadi.case.schema.analyses import ANALYSIS_SPECS
 from gfb_casadi.case.schema.bearings import BEARING_SPECS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
 CASES = sorted((ROOT / "cases").glob("*.yaml"))
 SCHEMA = reference.json_schema()

@@ -24,7 +24,7 @@ from gfb_casadi.case import load_case, parse_case
 from gfb_casadi.io.export import PARAM_NAMES, ExportError, export_case
 from gfb_casadi.run import RunContext
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 QUICKSTART = ROOT / "cases" / "quickstart.yaml"
 CLEAN_ENV = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "LC_ALL": "C"}
 STD_HEADERS = {"math.h", "stdio.h", "stdlib.h", "string.h"}

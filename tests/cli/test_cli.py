@@ -6,7 +6,7 @@ import h5py
 import gfb_casadi
 from gfb_casadi import cli
 
-QUICKSTART = Path(__file__).resolve().parents[1] / "cases" / "quickstart.yaml"
+QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 
 
 def test_validate_ok_summary(capsys):

@@ -7,7 +7,7 @@ import pytest
 
 from gfb_casadi.case import CaseError, load_case, parse_case
 
-QUICKSTART = Path(__file__).resolve().parents[1] / "cases" / "quickstart.yaml"
+QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 
 BEARING_ALONE = """
 name: thesis_bearing

@@ -14,7 +14,7 @@ from gfb_casadi.models.bearings.coefficients import CoefficientTable
 from gfb_casadi.analysis import modal
 from gfb_casadi.models.rotor import reduction
 
-QUICKSTART = Path(__file__).resolve().parents[1] / "cases" / "quickstart.yaml"
+QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 
 TABLE_CASE = """
 name: tables

@@ -13,7 +13,7 @@ from gfb_casadi.case import CaseError, load_case, parse_case
 from gfb_casadi.case.schema import keys_of
 from gfb_casadi.case.schema.analyses import ANALYSIS_SPECS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CASES = sorted((ROOT / "cases").glob("*.yaml"))
 QUICKSTART = ROOT / "cases" / "quickstart.yaml"
 
