@@ -22,6 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from gfb_casadi.analysis.equilibrium import solve_equilibrium
+from gfb_casadi.conventions import N_DOF_NODE
 from gfb_casadi.models.system import RotorBearingSystem
 
 
@@ -120,7 +121,7 @@ def initial_value(system, speed, revolutions, node, dx, dy, samples_per_rev=32, 
     ``(dx, dy)`` m at ``node`` (least-squares in the rotor coordinates)."""
     eq = solve_equilibrium(system, speed)
     y0 = eq.state.copy()
-    rows = system.T[[4 * node, 4 * node + 1]]
+    rows = system.T[[N_DOF_NODE * node, N_DOF_NODE * node + 1]]
     y0[:system.n] += np.linalg.lstsq(rows, np.array([dx, dy]), rcond=None)[0] / system.length_scale
     t = revolution_times(speed, 0.0, int(revolutions), samples_per_rev)
     return eq, integrate(system, y0, t, system.params(speed, 0.0, 0.0, 1.0), **kw)
@@ -129,7 +130,8 @@ def initial_value(system, speed, revolutions, node, dx, dy, samples_per_rev=32, 
 def node_displacements(system, y, nodes) -> np.ndarray:
     """(n_time, n_node, 2) m: x, y of full-model ``nodes`` from states (n_time, n_state)."""
     q = np.asarray(y)[:, :system.n] * system.length_scale
-    return np.stack([q @ system.T[[4 * n, 4 * n + 1]].T for n in nodes], axis=1)
+    return np.stack([q @ system.T[[N_DOF_NODE * n, N_DOF_NODE * n + 1]].T for n in nodes],
+                    axis=1)
 
 
 def envelope(speed, disp, samples_per_rev):
@@ -158,7 +160,8 @@ def _linear_responses(ctx, nodes, speeds, unb):
     u = [(x.node, x.mass_eccentricity, x.phase) for x in unb]
     for model in (ctx.rotor(), ctx.reduced_rotor() or ctx.rotor()):
         q = modal.unbalance_response(model, bearings, speeds, u)
-        out.append(np.abs(np.stack([q[:, [4 * n for n in nodes]], q[:, [4 * n + 1 for n in nodes]]], -1)))
+        dofs = N_DOF_NODE * np.asarray(nodes)
+        out.append(np.abs(np.stack([q[:, dofs], q[:, dofs + 1]], -1)))
     return out
 
 

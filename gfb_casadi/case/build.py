@@ -19,7 +19,7 @@ from gfb_casadi.models.bearings.coefficients import CoefficientTable
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_rotor,
                                      iso1940_unbalance, reduction)
 
-FOIL_TABLE_POINTS = 25      # speeds of a foil bearing's coefficient table (a Newton solve each)
+from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS  # noqa: F401
 
 
 # --------------------------------------------------------------------------- rotor

@@ -1,7 +1,4 @@
 """Plot dispatch by group type and the content of the Campbell and Bode figures."""
-import sys
-import types
-
 import h5py
 import numpy as np
 import pytest
@@ -80,12 +77,12 @@ def test_bode_amplitude_in_micrometres(tmp_path, monkeypatch):
     np.testing.assert_allclose(x_line.get_ydata(), [2.0, 4.0])
 
 
-def test_coefficient_types_dispatch_to_their_module(tmp_path, monkeypatch):
+def test_coefficient_types_dispatch_to_their_plotter(tmp_path, monkeypatch):
     seen = []
-    fake = types.ModuleType("gfb_casadi.plotting.bearings")
-    fake.plot_coefficients = lambda group, out_dir: seen.append(("c", group.name)) or ["a"]
-    fake.plot_coefficients_excited = lambda group, out_dir: seen.append(("e", group.name))
-    monkeypatch.setitem(sys.modules, "gfb_casadi.plotting.bearings", fake)
+    monkeypatch.setitem(plotting.PLOTTERS, "coefficients", lambda group, out_dir:
+                        seen.append(("c", group.name)) or ["a"])
+    monkeypatch.setitem(plotting.PLOTTERS, "coefficients_excited", lambda group, out_dir:
+                        seen.append(("e", group.name)))
     with h5py.File(tmp_path / "c.h5", "w") as f:
         assert plotting.plot_group(analysis_group(f, "k", "coefficients"), tmp_path) == ["a"]
         assert plotting.plot_group(analysis_group(f, "e", "coefficients_excited"),

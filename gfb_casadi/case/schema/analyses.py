@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gfb_casadi.case.checks import CaseError, join
+from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS
 
 from . import key
 
@@ -312,8 +313,8 @@ class _PeriodicKeys(AnalysisSpec):
                     ge=1, le=7)
     max_frequency: float = key("num", 2500.0, "rad/s", "highest frequency the auto mesh "
                                "resolves over a period", gt=0)
-    table_points: int = key("int", 25, "-", "`model: linear` only: speeds of each foil "
-                            "bearing's coefficient table", ge=1)
+    table_points: int = key("int", FOIL_TABLE_POINTS, "-", "`model: linear` only: speeds "
+                            "of each foil bearing's coefficient table", ge=1)
     speed: float | None = key("num", None, "rad/s", "read by gfb export only: speed of the "
                               "exported initial state", default_doc="speed_range[0]", ge=0)
     scheme: str = key("choice", "gauss", doc="read by gfb export only: collocation scheme "

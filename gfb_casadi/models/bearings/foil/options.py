@@ -10,3 +10,6 @@ FOIL_MODELS = ("local", "axial_mean")
 DEFAULT_COUETTE = "central"
 DEFAULT_SUBAMBIENT = "discard"
 DEFAULT_CLAMP_WIDTH = 5e-4
+# speeds at which a foil bearing's coefficient table is solved (a Newton solve each): the
+# rotor analyses' tables (coarsened to this many) and the periodic analyses' default
+FOIL_TABLE_POINTS = 25
