@@ -152,7 +152,7 @@ def run_coefficients_excited(ctx, spec, group) -> bool:
                   normalisation=NORM_C, axes=AXES)
     for k, name, norm in (("K", "stiffness", NORM_K), ("C", "damping", NORM_C)):
         mean, delta, psi = harm[k]
-        write_dataset(group, f"{name}_mean", mean, "1", f"mean over the period", dims=dh,
+        write_dataset(group, f"{name}_mean", mean, "1", "mean over the period", dims=dh,
                       normalisation=norm, axes=AXES)
         write_dataset(group, f"{name}_amplitude_ratio", delta, "1",
                       "first-harmonic amplitude / |mean| (delta of (2.3.1))", dims=dh)

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from gfb_casadi import cli, run
+from gfb_casadi import cli
 
 QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
 

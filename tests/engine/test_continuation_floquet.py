@@ -4,7 +4,7 @@ import pytest
 
 from gfb_casadi.continuation import floquet, solve_periodic
 from gfb_casadi.continuation.collocation import Basis
-from gfb_casadi.continuation.examples import hopf_normal_form, hopf_orbit, random_orthogonal
+from gfb_casadi.continuation.examples import hopf_normal_form, hopf_orbit
 
 
 @pytest.fixture(autouse=True)

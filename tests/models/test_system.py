@@ -1,7 +1,6 @@
 """Rotor + bearings ODE (models/system.py) against the rotor layer's modal analysis,
 energy conservation, harmonic unbalance response, and the FD Jacobian."""
 import numpy as np
-import casadi as ca
 import pytest
 from scipy.integrate import solve_ivp
 

@@ -15,7 +15,6 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg
 
-from gfb_casadi.conventions import N_DOF_NODE
 
 from .assembly import BearingCoefficients, NodeLayout, dofs, system_matrices
 
