@@ -170,12 +170,9 @@ def group_products(gammas: np.ndarray, L: int) -> list[np.ndarray]:
 
 
 def lifted_eigenvalues(factors: list[np.ndarray]) -> np.ndarray:
-    """Eigenvalues of P_{L-1} ... P_0 from the block-cyclic matrix (n,) complex.
-
-    The cyclic matrix has P_l in block (l+1, l) and P_{L-1} in block (0, L-1); its
-    eigenvalues are the L-th roots of the multipliers. One root per multiplier is kept:
-    the one with |arg z| < pi/L (for negative real multipliers, the one with arg = +pi/L).
-    """
+    """Eigenvalues (n,) complex of P_{L-1} ... P_0 from the block-cyclic matrix with
+    P_l in block (l+1, l) and P_{L-1} in block (0, L-1), whose L n eigenvalues are the
+    L-th roots of the multipliers (:func:`roots_to_multipliers`)."""
     L, n = len(factors), factors[0].shape[0]
     if L == 1:
         return np.linalg.eigvals(factors[0])
@@ -183,24 +180,58 @@ def lifted_eigenvalues(factors: list[np.ndarray]) -> np.ndarray:
     for l, P in enumerate(factors):
         r = ((l + 1) % L) * n
         C[r:r + n, l * n:(l + 1) * n] = P
-    z = sla.eigvals(C, check_finite=False)
-    arg = np.angle(z)
-    half = np.pi / L
-    edge = np.abs(np.abs(arg) - half) < 1e-6 * half
-    keep = (np.abs(arg) < half) & ~edge
-    keep |= edge & (arg > 0)
-    z_keep = z[keep]
-    if z_keep.size != n:                     # ambiguous sector: closest n to arg 0
-        z_keep = z[np.argsort(np.abs(arg) + 1e-9 * (arg < 0))[:n]]
-    mu = z_keep ** L
-    return mu
+    return roots_to_multipliers(sla.eigvals(C, check_finite=False), L, n)
+
+
+def _wrap(x):
+    """Angles in (-pi, pi]."""
+    return -np.angle(np.exp(-1j * np.asarray(x)))
+
+
+def roots_to_multipliers(z: np.ndarray, L: int, n: int) -> np.ndarray:
+    """The n multipliers from the L n eigenvalues ``z`` of a block-cyclic matrix.
+
+    The L roots of one multiplier mu have the same L-th power, so the powers
+    ``w = z^L`` fall into n groups of L nearly equal values. They are compared in
+    logarithms, ``ln w = L ln z`` (relative distances, no overflow:
+    ``|ln|w_j| - ln|w_a|| + |arg w_j - arg w_a|``, the angle wrapped), and grouped
+    greedily: the largest ungrouped w (ties by the angle of w, then position) takes the
+    L ungrouped values nearest to it (ties by position), and the group's mean in
+    logarithms is its multiplier. No sector of ``arg z`` is used: at rounding level the
+    roots' arguments are noise, and a sector rule then kept one root too many of one
+    multiplier and none of another (a missing member of a complex pair, seen with one
+    BLAS kernel and not another); grouping by the powers only mixes roots whose powers
+    are within rounding of each other."""
+    z = np.asarray(z, complex)
+    ln_mod = L * np.log(np.maximum(np.abs(z), np.finfo(float).tiny))
+    arg = _wrap(L * np.angle(z))
+    free = np.ones(z.size, bool)
+    index = np.arange(z.size)
+    out = []
+    for a in np.lexsort((index, -arg, -ln_mod)):
+        if not free[a]:
+            continue
+        cand = np.flatnonzero(free)
+        dist = np.abs(ln_mod[cand] - ln_mod[a]) + np.abs(_wrap(arg[cand] - arg[a]))
+        group = cand[np.lexsort((cand, dist))[:L]]
+        free[group] = False
+        phase = arg[a] + np.mean(_wrap(arg[group] - arg[a]))
+        with np.errstate(over="ignore"):
+            r = np.exp(np.mean(ln_mod[group]))
+        im = r * np.sin(phase) if np.sin(phase) != 0.0 else 0.0
+        out.append(complex(r * np.cos(phase), im))
+        if len(out) == n:
+            break
+    return np.array(out)
 
 
 def _sort(mu: np.ndarray) -> np.ndarray:
+    """Multipliers by modulus, descending; of equal moduli (a complex pair) the one with
+    the positive imaginary part first; imaginary parts below 1e-12 relative dropped."""
     mu = np.asarray(mu, complex)
     small = np.abs(mu.imag) <= 1e-12 * np.maximum(np.abs(mu), 1e-300)
     mu = np.where(small, mu.real + 0j, mu)
-    return mu[np.argsort(-np.abs(mu), kind="stable")]
+    return mu[np.lexsort((-mu.real, -mu.imag, -np.abs(mu)))]
 
 
 def trivial_index(mu: np.ndarray) -> int:

@@ -151,3 +151,66 @@ def test_diverged_transfer_matrices_do_not_raise():
     g[3, 0, 0] = np.nan
     bad = floquet.multipliers(g)
     assert bad.method == "failed" and np.isnan(bad.values).all()
+
+
+SEEDS = range(200)
+
+
+def _damped_pair_case(seed, perturb=0.0):
+    """The spectra of the floor test (a complex pair, two real multipliers, four at
+    1e-25..1e-80) on random similarity transforms; factors perturbed by ``perturb``
+    relative (uniform noise)."""
+    N, n, theta = 12, 8, 0.21
+    rot = 0.97 * np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    spectra = [(0, rot), (2, 0.999), (3, -0.9), (4, 10.0 ** (-40 / N)),
+               (5, 10.0 ** (-60 / N)), (6, 10.0 ** (-25 / N)), (7, 10.0 ** (-80 / N))]
+    gam = _periodic_factors(N, n, spectra, seed=seed, coupling=0.05)
+    if perturb:
+        rng = np.random.default_rng(1000 + seed)
+        gam = gam * (1 + perturb * rng.uniform(-1, 1, gam.shape))
+    exact = np.array([0.97 ** N * np.exp(1j * theta * N), 0.97 ** N * np.exp(-1j * theta * N),
+                      0.999 ** N, (-0.9) ** N])
+    return gam, exact
+
+
+@pytest.mark.parametrize("perturb", [0.0, 1e-15])
+def test_lifted_multipliers_do_not_depend_on_rounding(perturb):
+    """The lifted selection over 200 random similarity transforms and, again, with 1e-15
+    relative noise on every factor (what another BLAS kernel does to them): every
+    multiplier of the construction is found to 1e-8, a complex pair as a conjugate pair,
+    and exactly n values come back, for every number of groups L."""
+    for seed in SEEDS:
+        gam, exact = _damped_pair_case(seed, perturb)
+        for L in (2, 3, 5):
+            mu = floquet.lifted_eigenvalues(floquet.group_products(gam, L))
+            assert mu.size == 8
+            for m in exact:
+                assert np.min(np.abs(mu - m)) / abs(m) < 1e-8, (seed, L, m, mu)
+            small = np.sort(np.abs(mu))[:4]
+            assert np.all(small < 1e-20), (seed, L, mu)
+        full = floquet.multipliers(gam)
+        assert full.method.startswith("lifted")
+        for m in exact:
+            assert np.min(np.abs(full.values - m)) / abs(m) < 1e-8, (seed, m, full.values)
+
+
+def test_roots_at_the_sector_edge_are_grouped_by_their_powers():
+    """Roots whose arguments sit exactly on the old sector boundary pi / L, and noise
+    roots of modulus 1e-17 spread over all angles: the multipliers come back whole."""
+    L = 3
+    mus = np.array([-0.5 + 0.0j, 0.6 * np.exp(1j * 2.5), 0.6 * np.exp(-1j * 2.5), 1e-50])
+    roots = [abs(m) ** (1 / L) * np.exp(1j * (np.angle(m) + 2 * np.pi * k) / L)
+             for m in mus[:3] for k in range(L)]
+    rng = np.random.default_rng(0)
+    roots += list(1e-17 * np.exp(1j * rng.uniform(-np.pi, np.pi, L)))   # 1e-50's roots
+    mu = floquet.roots_to_multipliers(np.array(roots)[rng.permutation(4 * L)], L, 4)
+    for m in mus[:3]:
+        assert np.min(np.abs(mu - m)) < 1e-14
+    assert np.sort(np.abs(mu))[0] < 1e-40
+
+
+def test_sorting_is_deterministic_for_a_conjugate_pair():
+    a = np.array([0.3 - 0.4j, 0.3 + 0.4j, -0.5, 0.1])
+    b = np.array([0.1, 0.3 + 0.4j, -0.5, 0.3 - 0.4j])
+    np.testing.assert_array_equal(floquet._sort(a), floquet._sort(b))
+    assert floquet._sort(a)[0].imag > 0
