@@ -20,6 +20,7 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 from gfb_casadi.case import Case, CaseError, build
@@ -49,13 +50,15 @@ class RunContext:
     (built by :mod:`gfb_casadi.case.build`, each once)."""
 
     def __init__(self, case: Case, out_dir, quiet: bool = False, jobs: int = 1,
-                 scheduler: str | None = None, resume: bool = False):
+                 scheduler: str | None = None, resume: bool = False, debug: bool = False):
         self.case = case
         self.out_dir = Path(out_dir)
         self.quiet = quiet
         self.jobs = jobs
         self.scheduler = scheduler
         self.resume = resume
+        self.debug = debug
+        self.store = None              # the run's records (io.store.RunStore)
         self._rotor = None
         self._reduced = None
         self._coefficients = {}
@@ -70,6 +73,12 @@ class RunContext:
         """``name: point k of n`` (k from 1), at most about 10 lines per analysis."""
         if k == 1 or k == n or k % max(1, n // 10) == 0:
             self.log(f"{name}: point {k} of {n}" + (f" ({detail})" if detail else ""))
+
+    # -- the run's records
+    def results(self, name: str):
+        """The group of an analysis that finished earlier in this run, read-only, or
+        None (cases refer to earlier analyses: modulation_from, campbell)."""
+        return None if self.store is None else self.store.group(name)
 
     # -- case look-ups
     def bearing(self, name: str):
@@ -193,75 +202,60 @@ def select_analyses(case: Case, only=None) -> list:
 
 def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
              scheduler: str | None = None, resume: bool = False,
-             plots: bool = True) -> RunReport:
+             plots: bool = True, force: bool = False) -> RunReport:
     """Run the case's analyses (or ``only`` those) and write ``<out_dir>/<name>.h5``.
 
-    Raises CaseError (before any file is written) for an unknown ``--only`` name.
+    The run's records live in ``<out_dir>/.<name>.run/`` until it ends (``io.store``):
+    a killed run loses at most the analysis or branch job in progress, ``resume``
+    continues it, and ``<name>.h5`` is replaced only when the run ends. force: replace
+    a file at the result path that is not a gfb result. Raises CaseError (before any
+    file is written) for an unknown ``--only`` name or an unusable output directory.
     """
-    from gfb_casadi.io import results
+    from gfb_casadi.io.store import RunStore, StoreError
     selected = select_analyses(case, only)
     runners = {a.name: runner_of(a.type) for a in selected}
-    out_dir = Path(out_dir)
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise CaseError("--out", f"cannot create the output directory: {err}") from None
-    path = out_dir / f"{case.name}.h5"
-    mode = "a" if resume and path.exists() else "w"
-    if mode == "a":
-        _check_resumable(path, case)
     ctx = RunContext(case, out_dir, quiet=quiet, jobs=jobs, scheduler=scheduler,
                      resume=resume)
-    report = RunReport(path)
-    with results.open_results(path, case.text, mode=mode) as f:
+    try:
+        store = RunStore(out_dir, case, resume=resume, force=force, log=ctx.log)
+    except StoreError as err:
+        raise CaseError(err.path, err.message) from None
+    ctx.store = store
+    report = RunReport(store.final)
+    try:
         for spec in selected:
-            report.outcomes.append(_run_one(ctx, f, spec, runners[spec.name], plots))
+            report.outcomes.append(_run_one(ctx, store, spec, runners[spec.name], plots))
+        store.publish_final()
+    finally:
+        store.close()
     return report
 
 
-def _check_resumable(path: Path, case: Case) -> None:
-    import h5py
-
-    from gfb_casadi.io import results
-    try:
-        with h5py.File(path, "r") as f:
-            same = f.attrs.get("model_hash") == results.model_hash(case.text)
-    except OSError as err:
-        raise CaseError("--resume", f"cannot read {path}: {err}") from None
-    if not same:
-        raise CaseError("--resume", f"{path} was written for a different case "
-                                    f"(model_hash differs); run without --resume")
-
-
-def _run_one(ctx: RunContext, f, spec, runner, plots: bool) -> AnalysisOutcome:
-    """Run one analysis into its group, record success, elapsed time, message; plot."""
-    from gfb_casadi.io import results
-    if ctx.resume and spec.name in f and bool(f[spec.name].attrs.get("success", False)):
+def _run_one(ctx: RunContext, store, spec, runner, plots: bool) -> AnalysisOutcome:
+    """Run one analysis into its record, with success, elapsed time and message; plot."""
+    if store.done(spec.name):
         ctx.log(f"{spec.name}: already done, skipped (--resume)")
         return AnalysisOutcome(spec.name, spec.type, True, 0.0, "already done")
-    keep = ctx.resume and getattr(runner, "supports_resume", False)
-    group = results.analysis_group(f, spec.name, spec.type, replace=not keep)
-    if "success" in group.attrs:
-        del group.attrs["success"]
     ctx.log(f"{spec.name}: {spec.type} ...")
     t0 = time.perf_counter()
-    try:
-        ok = bool(runner(ctx, spec, group))
-        message = "" if ok else "did not converge (see the group's datasets)"
-    except Exception as err:  # a failed analysis must not stop the others
-        ok = False
-        message = f"{type(err).__name__}: {err}"
-        ctx.log(f"{spec.name}: FAILED: {message}")
-        if not ctx.quiet:
-            traceback.print_exc(file=sys.stderr)
-    elapsed = time.perf_counter() - t0
-    group.attrs.update({"success": ok, "elapsed": elapsed, "message": message})
-    f.flush()
+    with store.analysis(spec) as group:
+        try:
+            ok = bool(runner(ctx, spec, group))
+            message = "" if ok else "did not converge (see the group's datasets)"
+        except Exception as err:  # a failed analysis must not stop the others
+            ok, message = False, f"{type(err).__name__}: {err}"
+            ctx.log(f"{spec.name}: FAILED: {message}")
+            if ctx.debug:
+                traceback.print_exc(file=sys.stderr)
+        elapsed = time.perf_counter() - t0
+        group.attrs.update({"success": ok, "elapsed": elapsed, "message": message})
     outcome = AnalysisOutcome(spec.name, spec.type, ok, elapsed, message)
+    partial = store.publish_partial()
     if plots and ok:
         from gfb_casadi import plotting
         try:
-            outcome.plots = plotting.plot_group(group, ctx.out_dir)
+            with h5py.File(partial, "r") as f:
+                outcome.plots = plotting.plot_group(f[spec.name], ctx.out_dir)
         except Exception as err:
             outcome.success = False
             outcome.message = f"plotting failed: {type(err).__name__}: {err}"

@@ -48,9 +48,26 @@ class JobOutcome:
     traceback: str = ""
 
 
+def _die_with_parent() -> None:
+    """Linux: the kernel kills this process when its parent dies (PR_SET_PDEATHSIG), so
+    that a killed run leaves no workers behind; elsewhere nothing."""
+    try:
+        import ctypes
+        import signal
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        if os.getppid() == 1:              # the parent died before the call
+            os._exit(1)
+    except (OSError, AttributeError):
+        pass
+
+
 def _set_worker_env() -> None:
-    """Process-pool initializer: single-threaded BLAS, passive OpenMP waits."""
+    """Process-pool initializer: single-threaded BLAS, passive OpenMP waits, and death
+    with the parent."""
     os.environ.update(WORKER_ENV)
+    _die_with_parent()
 
 
 def _call_job(func: Callable, index: int, label: str, args: Any) -> JobOutcome:
@@ -63,7 +80,8 @@ def _call_job(func: Callable, index: int, label: str, args: Any) -> JobOutcome:
 
 
 class _SerialExecutor(cf.Executor):
-    """Runs each submitted call at once in the calling process (``jobs=1``)."""
+    """Runs each submitted call at once in the calling process (``jobs=1``);
+    ``run_sweep`` calls it job by job, so each outcome is handed on as it ends."""
 
     def submit(self, fn, /, *args, **kwargs):
         future: cf.Future = cf.Future()
@@ -126,16 +144,9 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     if len(labels) != len(job_args):
         raise ValueError(f"{len(labels)} labels for {len(job_args)} jobs")
     executor = executor if executor is not None else _SerialExecutor()
-    futures = {executor.submit(_call_job, func, k, labels[k], a): k
-               for k, a in enumerate(job_args)}
     outcomes: list[JobOutcome | None] = [None] * len(job_args)
     n_failed = 0
-    for done, future in enumerate(cf.as_completed(futures), start=1):
-        k = futures[future]
-        try:
-            outcome = future.result()
-        except Exception as exc:  # the worker itself died (e.g. killed, out of memory)
-            outcome = JobOutcome(k, labels[k], False, error=f"worker lost: {exc}")
+    for done, (k, outcome) in enumerate(_completed(executor, func, job_args, labels), 1):
         outcomes[k] = outcome
         n_failed += not outcome.success
         if on_done is not None:
@@ -145,3 +156,20 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
             tail = f", {n_failed} failed so far" if n_failed else ""
             progress(f"sweep {done}/{len(job_args)}: {outcome.label} {state}{tail}")
     return outcomes  # type: ignore[return-value]
+
+
+def _completed(executor, func, job_args, labels) -> Iterator[tuple[int, JobOutcome]]:
+    """(job index, outcome) as each job ends: one at a time in this process for the
+    serial executor, else in completion order."""
+    if isinstance(executor, _SerialExecutor):
+        for k, a in enumerate(job_args):
+            yield k, _call_job(func, k, labels[k], a)
+        return
+    futures = {executor.submit(_call_job, func, k, labels[k], a): k
+               for k, a in enumerate(job_args)}
+    for future in cf.as_completed(futures):
+        k = futures[future]
+        try:
+            yield k, future.result()
+        except Exception as exc:  # the worker itself died (e.g. killed, out of memory)
+            yield k, JobOutcome(k, labels[k], False, error=f"worker lost: {exc}")

@@ -171,7 +171,7 @@ class BranchWriter:
             shape = shapes.get(name, ())
             ds = g.create_dataset(name, shape=(0,) + shape, maxshape=(None,) + shape,
                                   dtype=dtypes.get(name, float), chunks=(1,) + shape
-                                  if shape else (256,))
+                                  if shape else (256,), fletcher32=True)
             ds.attrs["units"], ds.attrs["description"] = units, desc
             ds.attrs["dims"] = ["point"] + [f"axis{i}" for i in range(len(shape))]
         g.create_dataset("state_names", data=np.array(state_names, dtype=h5py.string_dtype()))
@@ -180,7 +180,7 @@ class BranchWriter:
                              ("parameter", float), ("period", float),
                              ("multipliers", complex, (n_state,))])
         ds = g.create_dataset("special_points", shape=(0,), maxshape=(None,),
-                              dtype=sp_dtype, chunks=(16,))
+                              dtype=sp_dtype, chunks=(16,), fletcher32=True)
         ds.attrs["units"], ds.attrs["description"] = "1", "located special points"
         for key, value in settings.items():
             g.attrs[key] = value
@@ -189,12 +189,17 @@ class BranchWriter:
 
     def append(self, point: dict):
         """point: {field: value} for every field of _POINT_FIELDS."""
+        self.extend({k: np.asarray(v)[None] for k, v in point.items()}, 1)
+
+    def extend(self, points: dict, n: int):
+        """Append ``n`` points at once: {field: (n, ...) values} for every field of
+        _POINT_FIELDS (the optional ones may be left out)."""
         for name, _, _ in _POINT_FIELDS:
             ds = self.group[name]
             k = ds.shape[0]
-            ds.resize(k + 1, axis=0)
-            ds[k] = point[name] if name not in _OPTIONAL else point.get(name,
-                                                                      _OPTIONAL[name])
+            ds.resize(k + n, axis=0)
+            value = points[name] if name in points else np.full(n, _OPTIONAL[name])
+            ds[k:k + n] = value
         self.flush()
 
     def add_special(self, sp: SpecialPoint):

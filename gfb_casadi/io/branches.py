@@ -21,16 +21,13 @@ def write_branch(group: h5py.Group, result: dict) -> h5py.Group:
                 if isinstance(v, (int, float, str, bool, np.integer, np.floating))}
     w = BranchWriter(group, settings, n_time, n_state, b.tangent.shape[1],
                      b.state_names, b.param_names)
-    amax, amin = b.amplitude_max, b.amplitude_min
-    for k in range(n_point):
-        w.append({"parameter": b.parameter[k], "period": b.period[k],
-                  "multipliers": b.multipliers[k], "stable": b.stable[k],
-                  "newton_iterations": b.newton_iterations[k],
-                  "residual_norm": b.residual_norm[k], "step_size": b.step_size[k],
-                  "arclength": b.arclength[k], "params": b.params[k],
-                  "amplitude_max": amax[k], "amplitude_min": amin[k],
-                  "tangent": b.tangent[k], "orbits/state": b.state[k],
-                  "orbits/tau": b.tau[k]})
+    w.extend({"parameter": b.parameter, "period": b.period, "multipliers": b.multipliers,
+              "stable": b.stable, "newton_iterations": b.newton_iterations,
+              "residual_norm": b.residual_norm, "step_size": b.step_size,
+              "arclength": b.arclength, "params": b.params,
+              "amplitude_max": b.amplitude_max, "amplitude_min": b.amplitude_min,
+              "tangent": b.tangent, "orbits/state": b.state, "orbits/tau": b.tau,
+              "trivial_multiplier_error": b.trivial_multiplier_error}, n_point)
     for sp in b.special_points:
         w.add_special(sp)
     w.finish(b.stop_reason)

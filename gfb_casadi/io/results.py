@@ -2,7 +2,9 @@
 
 One file per case run. Root attributes describe the file; each analysis writes one group
 named after it. Every dataset carries ``units`` and ``description`` attributes, and
-coordinate datasets are referenced by name in a ``dims`` attribute.
+coordinate datasets are referenced by name in a ``dims`` attribute. Numeric datasets of
+one or more dimensions carry Fletcher-32 checksums, so that damaged data is reported
+(``verify``) instead of read; the run's files are written by :mod:`.store`.
 """
 from __future__ import annotations
 
@@ -29,7 +31,7 @@ def write_dataset(group: h5py.Group, name: str, data, units: str, description: s
     arr = np.asarray(data)
     if arr.dtype.kind in "UO":
         arr = np.asarray(arr, dtype=h5py.string_dtype())
-    ds = group.create_dataset(name, data=arr)
+    ds = group.create_dataset(name, data=arr, fletcher32=checksummed(arr))
     ds.attrs["units"] = units
     ds.attrs["description"] = description
     if dims is not None:
@@ -39,6 +41,12 @@ def write_dataset(group: h5py.Group, name: str, data, units: str, description: s
     for key, value in attrs.items():
         ds.attrs[key] = value
     return ds
+
+
+def checksummed(arr) -> bool:
+    """Fletcher-32 goes on numeric datasets of one or more dimensions (HDF5 filters need
+    chunks, which scalars cannot have, and do not apply to variable-length strings)."""
+    return np.ndim(arr) > 0 and np.asarray(arr).dtype.kind in "biufc"
 
 
 def model_hash(case_text: str) -> str:
@@ -51,27 +59,42 @@ def model_hash(case_text: str) -> str:
     return hashlib.sha256(content.encode()).hexdigest()
 
 
-def open_results(path, case_text: str, mode: str = "w") -> h5py.File:
-    """Open a result file and write the root attributes (docs/results.md).
-
-    mode "w" creates (truncates) the file; "a" reopens an existing one (``--resume``),
-    keeping its groups. Points are written directly, so an interrupted run leaves a
-    readable file; call ``f.flush()`` after each finished point.
-    """
+def write_root(f: h5py.File, case, created: str | None = None) -> None:
+    """The root attributes of a result file (docs/results.md) for ``case``."""
     import casadi
 
     from gfb_casadi import __version__
-    f = h5py.File(path, mode)
-    if mode == "a" and f.attrs.get("format") == FORMAT:
-        return f
     f.attrs["format"] = FORMAT
     f.attrs["format_version"] = FORMAT_VERSION
     f.attrs["gfb_casadi_version"] = __version__
     f.attrs["casadi_version"] = casadi.__version__
-    f.attrs["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
-    f.attrs["case_yaml"] = case_text
-    f.attrs["model_hash"] = model_hash(case_text)
-    return f
+    f.attrs["created"] = created or datetime.now(timezone.utc).isoformat(timespec="seconds")
+    f.attrs["case_name"] = case.name
+    f.attrs["case_yaml"] = case.text
+    f.attrs["model_hash"] = model_hash(case.text)
+
+
+def is_result_file(path) -> bool:
+    """``path`` opens as HDF5 with the root attribute ``format`` of a result file (or of
+    a run's partial file)."""
+    try:
+        with h5py.File(path, "r") as f:
+            return f.attrs.get("format") == FORMAT
+    except OSError:
+        return False
+
+
+def verify(f: h5py.File) -> int:
+    """Read every dataset of ``f`` (checksums verified); raise OSError naming the first
+    damaged one. Returns the number of datasets."""
+    names = []
+    f.visititems(lambda n, obj: names.append(n) if isinstance(obj, h5py.Dataset) else None)
+    for n in names:
+        try:
+            f[n][()]
+        except (OSError, ValueError, RuntimeError) as err:
+            raise OSError(f"dataset /{n} is damaged: {err}") from None
+    return len(names)
 
 
 def analysis_group(f: h5py.File, name: str, type_: str, replace: bool = True) -> h5py.Group:

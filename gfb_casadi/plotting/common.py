@@ -1,7 +1,11 @@
 """What every plotting module shares: a headless pyplot and the PNG naming
-``<out_dir>/<case>_<analysis>_<kind>.png`` (the case is the result file's stem)."""
+``<out_dir>/<case>_<analysis>_<kind>.png`` (the case named by the file's root attribute
+``case_name``, else the file's stem); PNGs are written through a temporary file and
+renamed, so a symbolic link in their place is replaced, never written through."""
 from __future__ import annotations
 
+import os
+import uuid
 from pathlib import Path
 
 import h5py
@@ -15,17 +19,28 @@ def pyplot():
     return plt
 
 
+def case_name(group: h5py.Group) -> str:
+    """The case of a result file: its root attribute ``case_name``, else its stem."""
+    return str(group.file.attrs.get("case_name", Path(group.file.filename).stem))
+
+
 def plot_path(group: h5py.Group, out_dir, kind: str) -> Path:
     """``<out_dir>/<case>_<analysis>_<kind>.png`` for an analysis group."""
-    case = Path(group.file.filename).stem
-    return Path(out_dir) / f"{case}_{group.name.strip('/').split('/')[0]}_{kind}.png"
+    name = group.name.strip("/").split("/")[0]
+    return Path(out_dir) / f"{case_name(group)}_{name}_{kind}.png"
 
 
 def save(fig, group, out_dir, kind) -> Path:
     path = plot_path(group, out_dir, kind)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    pyplot().close(fig)
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:12]}.tmp")
+    try:
+        fig.savefig(tmp, dpi=120, format="png")
+        os.replace(tmp, path)
+    finally:
+        pyplot().close(fig)
+        if tmp.exists():
+            tmp.unlink()
     return path
 
 

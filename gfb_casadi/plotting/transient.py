@@ -2,18 +2,16 @@
 instability (thesis Fig 4.1.4c) and the transient response (Fig 4.1.4a,b)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from .common import pyplot, save
+from .common import case_name, pyplot, save
 
 
 def plot_equilibrium(group, out_dir) -> list:
     """Fig 4.1.4c: log decrement vs damped natural frequency of the modes at each speed
     (up to 3 speeds); more speeds: log decrement vs speed with the onset of instability."""
     plt = pyplot()
-    name, case = group.name.strip("/"), Path(group.file.filename).stem
+    name, case = group.name.strip("/"), case_name(group)
     paths = []
     speeds = group["speed"][()]
     if len(speeds) > 3:                              # log decrement vs speed, one line a mode
@@ -54,7 +52,7 @@ def plot_transient(group, out_dir) -> list:
     """Envelope vs speed (with the linear responses when present) and the last orbits."""
     plt = pyplot()
     name = group.name.strip("/")
-    case = Path(group.file.filename).stem
+    case = case_name(group)
     nodes = group["output_node"][()]
     paths = []
     sp, amp = group["revolution_speed"][()], group["amplitude"][()]

@@ -28,7 +28,7 @@ def test_modulation_from_results_layout(tmp_path):
             g[f"{name}_mean"] = np.broadcast_to(mean, shape)
             g[f"{name}_amplitude_ratio"] = np.broadcast_to(r, shape)
             g[f"{name}_phase"] = np.broadcast_to(ph, shape)
-        mod = pm.modulation_from_results(f, ModulationSource("exc", 9000.0, 460.0))
+        mod = pm.modulation_from_results(f["exc"], ModulationSource("exc", 9000.0, 460.0))
     table = CoefficientTable([0.0], mean_k, mean_c)
     rotor = type("R", (), {"M": np.eye(4), "K": np.zeros((4, 4)), "C": np.zeros((4, 4)),
                            "G": np.zeros((4, 4))})()

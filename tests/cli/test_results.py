@@ -6,16 +6,21 @@ import pytest
 from gfb_casadi.io import results
 
 
-def test_open_results_root_attributes_and_append(tmp_path):
+class _Case:
+    name, text = "x", "name: x  # comment\nanalyses: []\n"
+
+
+def test_root_attributes_and_layout_read_back(tmp_path):
     path = tmp_path / "r.h5"
-    text = "name: x  # comment\nanalyses: []\n"
-    with results.open_results(path, text) as f:
+    with h5py.File(path, "w") as f:
+        results.write_root(f, _Case(), created="2026-01-02T03:04:05+00:00")
         g = results.analysis_group(f, "a", "modal")
         results.write_dataset(g, "speed", [0.0, 1.0], "rad/s", "rotor speed", dims=["speed"])
-        created = f.attrs["created"]
-    with results.open_results(path, "other text", mode="a") as f:   # --resume keeps all
-        assert f.attrs["case_yaml"] == text and f.attrs["created"] == created
-        assert "a" in f
+    with h5py.File(path, "r") as f:
+        assert f.attrs["case_yaml"] == _Case.text and f.attrs["case_name"] == "x"
+        assert f.attrs["created"] == "2026-01-02T03:04:05+00:00"
+        assert f["a/speed"].fletcher32                      # checksummed
+    assert results.is_result_file(path)
     info = results.read_results(path)
     assert info["attrs"]["format"] == "gfb_casadi.results"
     assert info["groups"]["a"]["attrs"]["type"] == "modal"
@@ -52,8 +57,10 @@ def test_read_rejects_foreign_file_and_summary_marks_incomplete(tmp_path):
         f["x"] = 1
     with pytest.raises(ValueError, match="not a gfb_casadi result file"):
         results.read_results(tmp_path / "foreign.h5")
+    assert not results.is_result_file(tmp_path / "foreign.h5")
     path = tmp_path / "r.h5"
-    with results.open_results(path, "name: x\n") as f:
+    with h5py.File(path, "w") as f:
+        results.write_root(f, _Case())
         results.analysis_group(f, "done", "campbell").attrs["success"] = True
         results.analysis_group(f, "broken", "transient").attrs["success"] = False
         results.analysis_group(f, "cut", "continuation")          # interrupted: no flag

@@ -96,7 +96,7 @@ def mean_ring_threshold(data, delta, speed_range, n_speeds=17) -> float:
     return threshold_speed(speeds, values, refine=growth)
 
 
-def campbell_comparison(ctx, spec, data, base, h5file=None) -> dict:
+def campbell_comparison(ctx, spec, data, base, earlier=None) -> dict:
     """{dataset name: (value, units, description)}: critical speeds of the unexcited
     rotor on the linear-approach coefficients of the case's bearings (for the nonlinear
     model too: the thesis's Omega_cr of 3.3.1 come from a Campbell diagram) over
@@ -122,9 +122,9 @@ def campbell_comparison(ctx, spec, data, base, h5file=None) -> dict:
             f"({kind})")
         out["log_decrement_at_threshold"] = (logdec, "1", "their log decrements")
     name = spec.campbell
-    if name and h5file is not None and name in h5file and \
-            "critical_speeds" in h5file[name]:
-        c2 = np.asarray(h5file[name]["critical_speeds"][()], float)
+    g = earlier(name) if name and earlier is not None else None
+    if g is not None and "critical_speeds" in g:
+        c2 = np.asarray(g["critical_speeds"][()], float)
         out["campbell_critical_speeds"] = (c2, "rad/s",
                                            f"critical_speeds of analysis '{name}'")
     return out

@@ -86,8 +86,8 @@ def _modulation(spec, name) -> dict:
             for k in ("delta_k", "delta_c", "phase_k", "phase_c")}
 
 
-def modulation_from_results(h5file, source) -> dict:
-    """Relative ratios and phases of K and C from a ``coefficients_excited`` group.
+def modulation_from_results(g, source) -> dict:
+    """Relative ratios and phases of K and C from a ``coefficients_excited`` group ``g``.
 
     source: a ModulationSource (analysis name, speed rad/s, excitation_frequency
     rad/s); the nearest
@@ -95,7 +95,6 @@ def modulation_from_results(h5file, source) -> dict:
     ``c(t) ~ mean + |mean| delta sin(Omega_ex t + psi)``; here
     ``c(t) = c (1 + r sin(Omega_ex t + psi))``, so ``r = sign(mean) delta`` (used with
     the analysis's ``deltas: [1.0]``)."""
-    g = h5file[source.analysis]
     il = int(np.argmin(np.abs(g["speed"][()] - source.speed)))
     ie = int(np.argmin(np.abs(g["excitation_frequency"][()] - source.excitation_frequency)))
     out = {}
@@ -106,11 +105,12 @@ def modulation_from_results(h5file, source) -> dict:
     return out
 
 
-def model_data(ctx, spec, log=None, h5file=None) -> dict:
+def model_data(ctx, spec, log=None, earlier=None) -> dict:
     """Picklable description of the case's linear excited rotor (see module docstring).
 
     spec: the analysis; uses ``speed_range`` [lo, hi] rad/s (table range),
-    ``table_points``, ``modulation`` or ``modulation_from`` (read from ``h5file``).
+    ``table_points``, ``modulation`` or ``modulation_from`` (the group of that earlier
+    analysis from ``earlier(name)``).
     """
     lo, hi = spec.speed_range
     speeds = np.linspace(lo, hi, spec.table_points)
@@ -120,10 +120,11 @@ def model_data(ctx, spec, log=None, h5file=None) -> dict:
     source = spec.modulation_from
     for b in data["bearings"]:
         if source is not None:
-            if h5file is None or source.analysis not in h5file:
-                raise ValueError(f"modulation_from: no analysis {source.analysis!r} in the "
-                                 "result file (run it first, in the same case)")
-            b["modulation"] = modulation_from_results(h5file, source)
+            g = None if earlier is None else earlier(source.analysis)
+            if g is None:
+                raise ValueError(f"modulation_from: no results of analysis "
+                                 f"{source.analysis!r} (run it first, in the same case)")
+            b["modulation"] = modulation_from_results(g, source)
         else:
             b["modulation"] = _modulation(spec, b["name"])
     return data

@@ -10,12 +10,16 @@ two-parameter boundary :mod:`.boundary`; branches are written by
 """
 from __future__ import annotations
 
+import contextlib
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from gfb_casadi.analysis.sweep import make_executor, run_sweep
 from gfb_casadi.io.results import write_dataset
+from gfb_casadi.io.store import JobStore
 
 from . import model as pm
 from .branch import branch_job, mesh_size as pm_mesh
@@ -42,10 +46,21 @@ def _job(data, spec, wex, delta, stop_on_loss=False) -> dict:
             "name": data["name"] if nonlinear else "linear_excited"}
 
 
+def _earlier(ctx, group):
+    """name -> the group of an analysis that ran before this one, or None (from the
+    run's records; from the same file when the runner is called outside a run)."""
+    def lookup(name):
+        g = ctx.results(name) if hasattr(ctx, "results") else None
+        if g is None and name in group.file:
+            g = group.file[name]
+        return g
+    return lookup
+
+
 def _model_data(ctx, spec, group):
     if spec.model == "nonlinear":
         return pm.nonlinear_model_data(ctx, spec, log=ctx.log)
-    return pm.model_data(ctx, spec, log=ctx.log, h5file=group.file)
+    return pm.model_data(ctx, spec, log=ctx.log, earlier=_earlier(ctx, group))
 
 
 def _sweep(ctx, jobs, labels, on_done=None):
@@ -56,79 +71,118 @@ def _sweep(ctx, jobs, labels, on_done=None):
 
 
 # ------------------------------------------------------------------ per-job records
-# Every finished branch job is recorded at once in ``<group>/jobs/<i>`` (attributes
-# delta, excitation_frequency, success, threshold, threshold_kind, branch_index,
-# message) and the file flushed, so ``gfb run --resume`` reruns only the jobs that an
-# interrupted run did not finish.
+# Every finished branch job is recorded at once in a file of its own
+# (``io.store.JobStore``, written atomically): its grid point, success, threshold and,
+# when the analysis stores branches, its branch. ``gfb run --resume`` reruns only the
+# jobs an interrupted run did not finish. The group's ``jobs/<i>`` and ``branches/<k>``
+# are written from the records in grid order, so ``k`` follows the grid, whatever the
+# order in which the jobs ended.
 @dataclass
 class _Record:
-    """threshold (rad/s), kind, branch_index (-1: none written), success, message."""
+    """delta, excitation_frequency (rad/s), threshold (rad/s), kind, success, message,
+    branch (the record's h5py group of the branch, or None)."""
+    delta: float
+    excitation_frequency: float
     threshold: float = np.nan
     kind: str = "failed"
-    branch_index: int = -1
     success: bool = False
     message: str = ""
+    has_branch: bool = False
 
 
-def _prepare_resume(ctx, group) -> dict:
-    """{grid index: (delta, Omega_ex, _Record)} of the successful jobs recorded by an
-    earlier run (with --resume), after clearing every other member of the group so the
-    tables are written afresh. Without --resume the group is new and this is {}."""
-    if not getattr(ctx, "resume", False) or "jobs" not in group:
-        return {}
-    done = {}
-    for key, g in group["jobs"].items():
-        a = g.attrs
-        if bool(a["success"]):
-            done[int(key)] = (float(a["delta"]), float(a["excitation_frequency"]),
-                              _Record(float(a["threshold"]), str(a["threshold_kind"]),
-                                      int(a["branch_index"]), True, str(a["message"])))
-        else:
-            del group["jobs"][key]
-    for key in list(group):
-        if key not in ("jobs", "branches"):
-            del group[key]
-    return done
+def _save_record(f, d, w, outcome, store_branch) -> _Record:
+    v = outcome.value
+    good = outcome.success and v["success"]
+    rec = _Record(d, w, message=outcome.error if not outcome.success else v["message"])
+    if good:
+        rec = _Record(d, w, v["threshold"], v["threshold_kind"], True, v["message"],
+                      store_branch)
+        if store_branch:
+            write_branch(f, v)
+    f.attrs.update({"delta": d, "excitation_frequency": w, "success": rec.success,
+                    "threshold": rec.threshold, "threshold_kind": rec.kind,
+                    "message": rec.message, "has_branch": rec.has_branch})
+    return rec
 
 
-def _run_jobs(ctx, group, grid, jobs, labels, store) -> list:
+def _load_record(f) -> _Record:
+    a = f.attrs
+    return _Record(float(a["delta"]), float(a["excitation_frequency"]),
+                   float(a["threshold"]), str(a["threshold_kind"]), bool(a["success"]),
+                   str(a["message"]), bool(a["has_branch"]))
+
+
+def _write_records(group, records, jobstore, labels) -> list:
+    """``jobs/<i>`` (attributes) of every finished job and ``branches/<k>`` of the stored
+    branches, in grid order; failures under ``failed/``. Returns the branch index of each
+    grid point (-1: none)."""
+    index, k = [], 0
+    jg = group.require_group("jobs")
+    for i, rec in enumerate(records):
+        if rec is None:
+            index.append(-1)
+            continue
+        if rec.has_branch:
+            with jobstore.open(i) as f:
+                f.copy(f["branches/0"], group.require_group("branches"), name=str(k))
+        index.append(k if rec.has_branch else -1)
+        k += rec.has_branch
+        jg.create_group(str(i)).attrs.update({
+            "delta": rec.delta, "excitation_frequency": rec.excitation_frequency,
+            "success": rec.success, "threshold": rec.threshold,
+            "threshold_kind": rec.kind, "branch_index": index[-1], "message": rec.message})
+        if not rec.success:
+            write_failure(group, labels[i], rec.message, rec.excitation_frequency, rec.delta)
+    return index
+
+
+@contextlib.contextmanager
+def _job_store(ctx, spec):
+    """The run's store of this sweep's job records (a temporary one when the runner is
+    called outside a run)."""
+    store = getattr(ctx, "store", None)
+    if store is not None:
+        yield store.jobs(spec.name)
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        yield JobStore(Path(tmp), ctx.log)
+
+
+def _run_jobs(ctx, spec, group, grid, jobs, labels, store_branches) -> tuple[list, list]:
     """Run the grid's branch jobs not already recorded and record each as it ends.
 
-    grid [(delta, Omega_ex)], jobs (branch_job args), labels (str); store: write each
-    successful branch under ``branches/<k>``. Returns one _Record per grid entry."""
-    done = _prepare_resume(ctx, group)
-    records = [None] * len(grid)
-    for i, (d, w, rec) in done.items():
-        if i < len(grid) and np.isclose(grid[i][0], d) and np.isclose(grid[i][1], w):
-            records[i] = rec
-    todo = [i for i, r in enumerate(records) if r is None]
-    if len(todo) < len(grid):
-        ctx.log(f"{group.name.lstrip('/')}: {len(grid) - len(todo)} of {len(grid)} "
-                "branches kept from the earlier run (--resume)")
-    jg = group.require_group("jobs")
+    grid [(delta, Omega_ex)], jobs (branch_job args), labels (str); store_branches:
+    keep each successful branch. Returns (one _Record per grid entry, the branch index
+    of each)."""
+    with _job_store(ctx, spec) as js:
+        if not getattr(ctx, "resume", False):
+            js.clear()
+        records = [None] * len(grid)
+        for i in js.finished():
+            with js.open(i) as f:
+                rec = _load_record(f)
+            same = i < len(grid) and np.isclose(grid[i][0], rec.delta) and \
+                np.isclose(grid[i][1], rec.excitation_frequency)
+            if same and rec.success and rec.has_branch == store_branches:
+                records[i] = rec
+        todo = [i for i, r in enumerate(records) if r is None]
+        if len(todo) < len(grid):
+            ctx.log(f"{spec.name}: {len(grid) - len(todo)} of {len(grid)} branches kept "
+                    "from the earlier run (--resume)")
 
-    def record(outcome):
-        i = todo[outcome.index]
-        d, w = grid[i]
-        v = outcome.value
-        good = outcome.success and v["success"]
-        rec = _Record(message=outcome.error if not outcome.success else v["message"])
-        if good:
-            k = int(write_branch(group, v).name.rsplit("/", 1)[-1]) if store else -1
-            rec = _Record(v["threshold"], v["threshold_kind"], k, True, v["message"])
-        g = jg.require_group(str(i))
-        g.attrs.update({"delta": d, "excitation_frequency": w, "success": rec.success,
-                        "threshold": rec.threshold, "threshold_kind": rec.kind,
-                        "branch_index": rec.branch_index, "message": rec.message})
-        group.file.flush()
-        records[i] = rec
-
-    _sweep(ctx, [jobs[i] for i in todo], [labels[i] for i in todo], on_done=record)
-    for i, rec in enumerate(records):
-        if not rec.success:
+        def record(outcome):
+            i = todo[outcome.index]
             d, w = grid[i]
-            write_failure(group, labels[i], rec.message, w, d)
-    return records
+
+            def write(f):
+                records[i] = _save_record(f, d, w, outcome, store_branches)
+            js.save(i, write)
+            if getattr(ctx, "store", None) is not None:
+                ctx.store.publish_partial(running=(
+                    spec.name, lambda g: _write_records(g, records, js, labels), spec.type))
+
+        _sweep(ctx, [jobs[i] for i in todo], [labels[i] for i in todo], on_done=record)
+        return records, _write_records(group, records, js, labels)
 
 
 def run_continuation(ctx, spec, group) -> bool:
@@ -138,8 +192,7 @@ def run_continuation(ctx, spec, group) -> bool:
     grid = [(d, w) for d in spec.delta_values for w in spec.excitation_frequency_values]
     jobs = [_job(data, spec, w, d) for d, w in grid]
     labels = [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid]
-    records = _run_jobs(ctx, group, grid, jobs, labels, store=True)
-    index = [r.branch_index for r in records]
+    records, index = _run_jobs(ctx, spec, group, grid, jobs, labels, store_branches=True)
     th = [r.threshold for r in records]
     kind = [r.kind for r in records]
     dims = ["branch"]
@@ -166,7 +219,8 @@ def run_stability_map(ctx, spec, group) -> bool:
     stop = not spec.store_branches               # only the first loss is needed
     jobs = [_job(data, spec, w, d, stop_on_loss=stop) for d, w in grid]
     labels = ["unexcited"] + [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid[1:]]
-    records = _run_jobs(ctx, group, grid, jobs, labels, store=spec.store_branches)
+    records, _ = _run_jobs(ctx, spec, group, grid, jobs, labels,
+                           store_branches=spec.store_branches)
     th = np.array([r.threshold for r in records], float)
     kinds = [r.kind for r in records]
     ok = [r.success for r in records]
@@ -199,7 +253,7 @@ def run_stability_map(ctx, spec, group) -> bool:
     if model == "nonlinear":
         _mean_ring(ctx, spec, data, wex, dl, T, group)
     try:
-        cmp = campbell_comparison(ctx, spec, data, base, group.file)
+        cmp = campbell_comparison(ctx, spec, data, base, _earlier(ctx, group))
     except (ValueError, RuntimeError, ArithmeticError) as err:   # the map stands alone
         ctx.log(f"{spec.name}: no Campbell comparison ({type(err).__name__}: {err})")
         group.attrs["campbell_comparison_error"] = f"{type(err).__name__}: {err}"
