@@ -6,8 +6,12 @@ cache directory ``$GFB_CASADI_CACHE`` (default ``~/.cache/gfb_casadi/``), keyed 
 SHA-256 of the C source, the compiler, its flags and the CasADi version, and loads the
 library with ``casadi.external``. The library is written under a temporary name and
 installed by ``os.replace`` (atomic), so concurrent workers never load a half-written
-file. If no compiler works, it warns once and returns the given Functions unchanged
-(CasADi's virtual machine).
+file, and the SHA-256 of its bytes is recorded beside it (``<lib>.sha256``): a library
+is loaded only when it matches (a truncated or altered file is rebuilt, never loaded),
+and only from a directory and a file that no other user can write (loading a library
+runs its code). A cache directory that others can write is not used: the library is
+built in a private temporary directory instead, with a warning. If no compiler works,
+it warns once and returns the given Functions unchanged (CasADi's virtual machine).
 
 ``ode_functions(f, n_nodes)`` builds the model-level functions of an ODE
 ``f(t, y, p)`` for one time point (f, df/dy, df/dp, df/dt) and their
@@ -19,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shlex
+import stat
 import subprocess
 import tempfile
 import warnings
@@ -30,12 +35,53 @@ CFLAGS = ("-O2", "-shared", "-fPIC")
 _warned = False
 
 
+_private_dir = None
+
+
+def _private(st) -> bool:
+    """Owned by this user and writable by nobody else."""
+    return st.st_uid == os.getuid() and not st.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+
+
 def cache_dir() -> Path:
-    """The library cache directory: ``$GFB_CASADI_CACHE`` or ``~/.cache/gfb_casadi``."""
+    """The library cache directory: ``$GFB_CASADI_CACHE`` or ``~/.cache/gfb_casadi``,
+    created private (0700); one that another user can write is replaced, for this
+    process, by a private temporary directory (with one warning)."""
+    global _private_dir
     env = os.environ.get("GFB_CASADI_CACHE")
     path = Path(env) if env else Path.home() / ".cache" / "gfb_casadi"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    try:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        if _private(path.lstat()) and not path.is_symlink():
+            return path
+        why = "is writable by others or not yours"
+    except OSError as err:
+        why = f"cannot be created ({err.strerror or err})"
+    if _private_dir is None:
+        _private_dir = Path(tempfile.mkdtemp(prefix="gfb_casadi_cache_"))
+        warnings.warn(f"gfb_casadi.codegen: the cache directory {path} {why}; building "
+                      f"in {_private_dir} for this run", RuntimeWarning, stacklevel=2)
+    return _private_dir
+
+
+def _digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def verified(lib: Path) -> bool:
+    """The cached library is private (ours, not writable by others) and its bytes match
+    the SHA-256 recorded when it was built."""
+    record = lib.with_name(lib.name + ".sha256")
+    try:
+        if lib.is_symlink() or not _private(lib.lstat()) or not _private(record.lstat()):
+            return False
+        return record.read_text().strip() == _digest(lib)
+    except OSError:
+        return False
 
 
 def compiler() -> list[str]:
@@ -85,12 +131,20 @@ def _compile(source: str, target: Path, cc: list[str]) -> bool:
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0 or not os.path.exists(tmp_so):
             return False
+        os.chmod(tmp_so, 0o700)
+        digest = _digest(Path(tmp_so))
         os.replace(tmp_so, target)
+        record = target.with_name(target.name + ".sha256")
+        tmp_record = Path(tmp_c[:-2] + ".sha256.tmp")
+        fd = os.open(tmp_record, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, "w") as fh:
+            fh.write(digest)
+        os.replace(tmp_record, record)
         return True
     except OSError:
         return False
     finally:
-        for path in (tmp_c, tmp_so):
+        for path in (tmp_c, tmp_so, tmp_c[:-2] + ".sha256.tmp"):
             if os.path.exists(path):
                 os.remove(path)
 
@@ -108,6 +162,8 @@ def compile_functions(functions: list[ca.Function], name: str) -> dict[str, ca.F
     cc = compiler()
     key = library_key(source, cc)
     lib = cache_dir() / f"{name}_{key[:24]}.so"
+    if (lib.exists() or lib.is_symlink()) and not verified(lib):
+        _remove(lib)                              # damaged, altered or not private
     if not lib.exists() and not _compile(source, lib, cc):
         if not _warned:
             warnings.warn(f"gfb_casadi.codegen: compiler {' '.join(cc)!r} failed or is "
@@ -116,6 +172,14 @@ def compile_functions(functions: list[ca.Function], name: str) -> dict[str, ca.F
             _warned = True
         return {fun.name(): fun for fun in functions}
     return {fun.name(): ca.external(fun.name(), str(lib)) for fun in functions}
+
+
+def _remove(lib: Path) -> None:
+    for path in (lib, lib.with_name(lib.name + ".sha256")):
+        try:
+            path.unlink()
+        except FileNotFoundError:
+            pass
 
 
 def write_c_source(functions: list[ca.Function], name: str,

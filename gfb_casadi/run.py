@@ -23,6 +23,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from gfb_casadi.analysis import AnalysisFailed
 from gfb_casadi.case import Case, CaseError, build
 
 RUNNERS = {
@@ -161,6 +162,21 @@ class RunContext:
                 for b, t in zip(self.rotor_bearings, self.bearing_tables(speeds))]
 
 
+def infinite_datasets(group) -> list[str]:
+    """``name: k of n entries infinite`` for every dataset of ``group`` holding +-inf
+    (NaN marks a missing value in the results; infinity is an overflow, never a result)."""
+    out = []
+
+    def check(name, obj):
+        if isinstance(obj, h5py.Dataset) and obj.dtype.kind in "fc":
+            values = np.asarray(obj[()])
+            n_inf = int(np.count_nonzero(np.isinf(values)))
+            if n_inf:
+                out.append(f"{name}: {n_inf} of {values.size} entries infinite")
+    group.visititems(check)
+    return out
+
+
 @dataclass
 class AnalysisOutcome:
     name: str
@@ -202,7 +218,7 @@ def select_analyses(case: Case, only=None) -> list:
 
 def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
              scheduler: str | None = None, resume: bool = False,
-             plots: bool = True, force: bool = False) -> RunReport:
+             plots: bool = True, force: bool = False, debug: bool = False) -> RunReport:
     """Run the case's analyses (or ``only`` those) and write ``<out_dir>/<name>.h5``.
 
     The run's records live in ``<out_dir>/.<name>.run/`` until it ends (``io.store``):
@@ -215,7 +231,7 @@ def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
     selected = select_analyses(case, only)
     runners = {a.name: runner_of(a.type) for a in selected}
     ctx = RunContext(case, out_dir, quiet=quiet, jobs=jobs, scheduler=scheduler,
-                     resume=resume)
+                     resume=resume, debug=debug)
     try:
         store = RunStore(out_dir, case, resume=resume, force=force, log=ctx.log)
     except StoreError as err:
@@ -242,6 +258,11 @@ def _run_one(ctx: RunContext, store, spec, runner, plots: bool) -> AnalysisOutco
         try:
             ok = bool(runner(ctx, spec, group))
             message = "" if ok else "did not converge (see the group's datasets)"
+            bad = infinite_datasets(group) if ok else []
+            if bad:
+                ok, message = False, f"results not finite: {'; '.join(bad)}"
+        except AnalysisFailed as err:             # a runner's own verdict, named
+            ok, message = False, str(err)
         except Exception as err:  # a failed analysis must not stop the others
             ok, message = False, f"{type(err).__name__}: {err}"
             ctx.log(f"{spec.name}: FAILED: {message}")

@@ -15,6 +15,8 @@ import numpy as np
 
 
 NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")   # case and analysis names (file names)
+MAX_NAME = 100            # characters of a name (it names files and HDF5 groups)
+MAX_ITEMS = 10_000        # entries of a list, unless its key says fewer
 
 
 class CaseError(ValueError):
@@ -89,6 +91,8 @@ def boolean(value, path):
 def string(value, path, choices=None):
     if not isinstance(value, str) or not value:
         raise CaseError(path, f"must be a non-empty string, got {show(value)}")
+    if len(value) > MAX_NAME and choices is None:
+        raise CaseError(path, f"must have at most {MAX_NAME} characters, got {len(value)}")
     if choices is not None and value not in choices:
         near = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
         hint = f"; did you mean '{near[0]}'?" if near else ""
@@ -96,17 +100,19 @@ def string(value, path, choices=None):
     return value
 
 
-def sequence(value, path, *, nonempty=True):
+def sequence(value, path, *, nonempty=True, max_items=MAX_ITEMS):
     if not isinstance(value, list):
         raise CaseError(path, f"must be a list, got {show(value)}")
     if nonempty and not value:
         raise CaseError(path, "must not be empty")
+    if len(value) > max_items:
+        raise CaseError(path, f"must have at most {max_items} entries, got {len(value)}")
     return value
 
 
-def numbers(value, path, *, nonempty=True, **bounds):
-    return tuple(number(v, f"{path}[{i}]", **bounds)
-                 for i, v in enumerate(sequence(value, path, nonempty=nonempty)))
+def numbers(value, path, *, nonempty=True, max_items=MAX_ITEMS, **bounds):
+    return tuple(number(v, f"{path}[{i}]", **bounds) for i, v in
+                 enumerate(sequence(value, path, nonempty=nonempty, max_items=max_items)))
 
 
 def number_range(value, p, gt=None):

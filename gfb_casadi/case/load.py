@@ -25,12 +25,17 @@ from .schema import Env, keys_of
 from .schema.analyses import ANALYSIS_SPECS, ANALYSIS_TYPES, ROTOR_ANALYSES
 from .schema.bearings import BEARING_SPECS, BEARING_TYPES
 from .schema.case import Case
+from .schema.limits import MAX_CASE_BYTES
 
 
 def load_case(path) -> Case:
     """Read and validate a case file."""
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_CASE_BYTES:
+            raise CaseError(str(path), f"the case file has {size} bytes; at most "
+                                       f"{MAX_CASE_BYTES} (1 MiB)")
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise CaseError(str(path), "no such case file") from None
@@ -47,6 +52,8 @@ def parse_case(text: str, source: str = "<string>") -> Case:
                                 "name, rotor, bearings, analyses")
     try:
         return parse_block(Case, data, "", Env(), extra={"text": text, "source": source})
+    except RecursionError:
+        raise CaseError(source, "nested too deeply") from None
     except CaseError as err:
         line = line_of(text, err.path)
         if line is None:
@@ -90,21 +97,23 @@ def check_value(k, value, path: str, env: Env):
     if kind == "label":
         return string(value, path)
     if kind == "nums":
-        return numbers(value, path, nonempty=k.nonempty, **b)
+        return numbers(value, path, nonempty=k.nonempty, max_items=k.max_items, **b)
     if kind == "range":
         return number_range(value, path, gt=b.get("gt"))
     if kind == "node":
         return node(value, path, env.n_node)
     if kind == "nodes":
-        return tuple(node(x, f"{path}[{i}]", env.n_node)
-                     for i, x in enumerate(sequence(value, path, nonempty=k.nonempty)))
+        return tuple(node(x, f"{path}[{i}]", env.n_node) for i, x in
+                     enumerate(sequence(value, path, nonempty=k.nonempty,
+                                        max_items=k.max_items)))
     if kind == "matrix":
         return matrix(value, path)
     if kind == "block":
         return parse_block(k.spec, value, path, env)
     if kind == "blocks":
-        return tuple(parse_block(k.spec, x, f"{path}[{i}]", env)
-                     for i, x in enumerate(sequence(value, path, nonempty=k.nonempty)))
+        return tuple(parse_block(k.spec, x, f"{path}[{i}]", env) for i, x in
+                     enumerate(sequence(value, path, nonempty=k.nonempty,
+                                        max_items=k.max_items)))
     return _CHECKS[kind](k, value, path, env)
 
 
@@ -130,6 +139,8 @@ def _materials(k, value, path, env):
     d = mapping(value, path, names)
     if not d:
         raise CaseError(path, "must define at least one material")
+    if len(d) > k.max_items:
+        raise CaseError(path, f"must define at most {k.max_items} materials, got {len(d)}")
     return MappingProxyType({str(n): parse_block(k.spec, v, f"{path}.{n}", env,
                                                  extra={"name": str(n)})
                              for n, v in d.items()})
@@ -168,7 +179,7 @@ def _outputs(k, value, path, env):
     """Output names ``bearing.<name>.x|y`` (a rotor bearing) or ``rotor.node<k>.x|y``."""
     names = [b.name for b in env.bearings if b.node is not None]
     out = []
-    for i, item in enumerate(sequence(value, path)):
+    for i, item in enumerate(sequence(value, path, max_items=k.max_items)):
         q, parts = f"{path}[{i}]", string(item, f"{path}[{i}]").split(".")
         ok = len(parts) == 3 and parts[2] in ("x", "y") and (
             parts[0] == "bearing" or (parts[0] == "rotor" and re.fullmatch(r"node\d+",
@@ -214,15 +225,15 @@ def _ntst(k, value, path, env):
     if value == "auto":
         return value
     if isinstance(value, str):
-        raise CaseError(path, f"must be auto or an integer >= 1, got {value!r}")
-    return integer(value, path, ge=1)
+        raise CaseError(path, f"must be auto or an integer >= {k.bounds['ge']}, got {value!r}")
+    return integer(value, path, **dict(k.bounds))
 
 
-def _named_items(value, path, what, check_name, nonempty):
+def _named_items(value, path, what, check_name, nonempty, max_items):
     """(path, mapping, type) of each entry of a list of named, typed blocks, after the
     checks they share: a mapping with ``name`` and ``type``, names unique."""
     names = {}
-    for i, d in enumerate(sequence(value, path, nonempty=nonempty)):
+    for i, d in enumerate(sequence(value, path, nonempty=nonempty, max_items=max_items)):
         p = f"{path}[{i}]"
         if not isinstance(d, dict):
             raise CaseError(p, f"must be a mapping with name, type and the {what}'s keys, "
@@ -240,7 +251,7 @@ def _named_items(value, path, what, check_name, nonempty):
 
 def _bearings(k, value, path, env):
     out = []
-    for p, d in _named_items(value, path, "bearing", string, nonempty=False):
+    for p, d in _named_items(value, path, "bearing", string, False, k.max_items):
         kind = string(d["type"], join(p, "type"), BEARING_TYPES)
         out.append(parse_block(BEARING_SPECS[kind], d, p, env))
     return tuple(out)
@@ -248,7 +259,7 @@ def _bearings(k, value, path, env):
 
 def _analyses(k, value, path, env):
     out = []
-    for p, d in _named_items(value, path, "analysis", _name, nonempty=True):
+    for p, d in _named_items(value, path, "analysis", _name, True, k.max_items):
         kind = string(d["type"], join(p, "type"), ANALYSIS_TYPES)
         if kind in ROTOR_ANALYSES and env.n_node is None:
             raise CaseError(join(p, "type"), f"analysis type '{kind}' needs a rotor block")

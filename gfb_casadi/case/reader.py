@@ -1,5 +1,7 @@
-"""Reading case YAML safely: floats as in YAML 1.2 (``1.0e7``), duplicate keys refused,
-and the line of each node for error messages."""
+"""Reading case YAML safely: floats as in YAML 1.2 (``1.0e7``), duplicate keys, aliases
+(``*name``, whose expansion can grow a 1 KB file into gigabytes) and merge keys (``<<``)
+refused, the text's size and nesting bounded, and the line of each node for error
+messages."""
 from __future__ import annotations
 
 import re
@@ -7,10 +9,21 @@ import re
 import yaml
 
 from .checks import CaseError, join
+from .schema.limits import MAX_CASE_BYTES
+
+
 
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that reads 1.0e7 as a float (YAML 1.2) and rejects duplicate keys."""
+    """SafeLoader that reads 1.0e7 as a float (YAML 1.2) and rejects duplicate keys,
+    aliases and merge keys."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            mark = self.peek_event().start_mark
+            raise CaseError(f"line {mark.line + 1}", "YAML aliases (*name) are not allowed "
+                                                     "in a case file: write the values out")
+        return super().compose_node(parent, index)
 
 
 _Loader.yaml_implicit_resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:float"]
@@ -28,6 +41,9 @@ _Loader.add_implicit_resolver(
 def _construct_mapping(loader, node, deep=False):
     seen = set()
     for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            raise CaseError(f"line {key_node.start_mark.line + 1}", "YAML merge keys (<<) "
+                            "are not allowed in a case file: write the keys out")
         key = loader.construct_object(key_node, deep=deep)
         if key in seen:
             raise CaseError(f"line {key_node.start_mark.line + 1}", f"duplicate key '{key}'")
@@ -41,8 +57,13 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 def read_yaml(text: str, source: str):
     """The YAML data of ``text``; a syntax error or duplicate key is a CaseError naming
     ``source`` and the line."""
+    if len(text) > MAX_CASE_BYTES:
+        raise CaseError(source, f"the case file has {len(text)} characters; at most "
+                                f"{MAX_CASE_BYTES} (1 MiB)")
     try:
         return yaml.load(text, Loader=_Loader)
+    except RecursionError:
+        raise CaseError(source, "YAML nested too deeply") from None
     except CaseError as err:
         raise CaseError(f"{source}, {err.path}", err.message) from None
     except yaml.YAMLError as err:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import inspect
 import sys
 
-from .checks import NAME
+from .checks import MAX_NAME, NAME
 from .schema import Key, keys_of
 from .schema import analyses, bearings
 from .schema.analyses import ANALYSIS_SPECS
@@ -60,6 +60,8 @@ def _meaning(k: Key) -> str:
     bounds = ", ".join(f"{_BOUNDS[b]} {v:g}" for b, v in k.bounds.items())
     if bounds:
         parts.append(("each " if k.kind in ("nums", "range") else "") + bounds)
+    if k.kind in ("nums", "nodes", "blocks", "outputs", "mapping") and k.max_items < 10_000:
+        parts.append(f"at most {k.max_items} entries")
     if k.kind in ("block", "blocks", "mapping"):
         parts.append("(below)")
     return "; ".join(p for p in parts if p)
@@ -140,7 +142,7 @@ def _number(k: Key, integer=False) -> dict:
 
 def _array(items, k: Key, **extra) -> dict:
     return {"type": "array", "items": items, **({"minItems": 1} if k.nonempty else {}),
-            **extra}
+            "maxItems": k.max_items, **extra}
 
 
 def _ref(cls) -> dict:
@@ -156,9 +158,9 @@ def _value_schema(k: Key, defs: dict) -> dict:
     if kind == "choice":
         return {"enum": list(k.choices)}
     if kind == "name":
-        return {"type": "string", "pattern": f"^{NAME.pattern}$"}
+        return {"type": "string", "pattern": f"^{NAME.pattern}$", "maxLength": MAX_NAME}
     if kind in ("label", "material", "bearing", "analysis"):
-        return {"type": "string", "minLength": 1}
+        return {"type": "string", "minLength": 1, "maxLength": MAX_NAME}
     if kind == "nums":
         return _array(_number(k), k)
     if kind == "range":
@@ -170,7 +172,7 @@ def _value_schema(k: Key, defs: dict) -> dict:
     if kind == "matrix":
         return {"oneOf": [_MATRIX, {"type": "array", "minItems": 1, "items": _MATRIX}]}
     if kind == "ntst":
-        return {"oneOf": [{"const": "auto"}, {"type": "integer", "minimum": 1}]}
+        return {"oneOf": [{"const": "auto"}, _number(k, integer=True)]}
     if kind == "outputs":
         return _array({"type": "string",
                        "pattern": r"^(bearing\.[^.]+|rotor\.node[0-9]+)\.(x|y)$"}, k)

@@ -100,8 +100,10 @@ class _Continuation:
                 res, F = self.correct(z_a, t_a, s, F_a)
                 if not res.success:
                     return np.nan, None
-                t = self.bvp.tangent(self.bvp.bordered(F, res.z), t_a)
                 orb = self.bvp.orbit(res.z, res, F)
+                if not orb.success:
+                    return np.nan, None
+                t = self.bvp.tangent(self.bvp.bordered(F, res.z), t_a)
                 return value(orb, t), (orb, t)
 
             phi_a, phi_b = value(orbit_a, t_a), value(orbit_b, t_b)
@@ -129,15 +131,17 @@ class _Continuation:
         steps = 0
         while steps < max_steps:                # failed attempts do not count
             res, F = self.correct(self.z, self.t, self.ds, self.F)
-            if not res.success:
-                self.log(f"  step {self.ds:.3g} failed ({res.message}); halving")
+            # a converged point also needs its residual small against its terms
+            orbit = self.bvp.orbit(res.z, res, F) if res.success else None
+            if orbit is None or not orbit.success:
+                why = res.message if orbit is None else orbit.message
+                self.log(f"  step {self.ds:.3g} failed ({why}); halving")
                 self.ds /= 2
                 if abs(self.ds) < st.ds_min:
-                    return f"step size below ds_min ({st.ds_min:g}): {res.message}"
+                    return f"step size below ds_min ({st.ds_min:g}): {why}"
                 continue
             steps += 1
             t_new = self.bvp.tangent(self.bvp.bordered(F, res.z), self.t)
-            orbit = self.bvp.orbit(res.z, res, F)
             missed = []
             if st.locate:
                 kinds = bif.detect_orbit(

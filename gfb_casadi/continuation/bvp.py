@@ -62,6 +62,11 @@ class PeriodicGuess:
     mesh: np.ndarray | None = None
 
 
+# A converged orbit's collocation residual, relative to the size of the terms that
+# cancel in it (|dY/dtau| + |T f|), is at rounding level (1e-14 .. 1e-11 seen); Newton's
+# step test alone passed a point whose residual was not small against its terms.
+RELATIVE_RESIDUAL = 1e-8
+
 _LU_CHOICE: dict = {}      # (problem name, n, ntst, ncol, scheme) -> "condensed" | "splu"
 
 
@@ -252,6 +257,12 @@ class PeriodicBVP:
         lin = F.lin
         period = lin["period"]
         mu = mult.values
+        relative = float(np.max(np.abs(lin["R"]), initial=0.0)) / max(
+            lin["residual_scale"], np.finfo(float).tiny)
+        if res.success and not relative <= RELATIVE_RESIDUAL:
+            res = NewtonResult(False, 5, f"residual {relative:.2g} relative to the "
+                               f"equations' terms, above {RELATIVE_RESIDUAL:g}", z,
+                               res.iterations, res.residual_norm)
         triv_err = float("nan")
         nontrivial = mu
         if self.auto:

@@ -235,6 +235,12 @@ class Collocation:
             self.assemble(lin)
         dY = np.einsum("kj,ijs->iks", self.basis.D, Y[self.idx]) / self.h[:, None, None]
         lin["R"] = (dY.reshape(-1, n) - Tv * f).ravel()
+        # the size of the terms that cancel in R, for a relative residual: |dY/dtau|,
+        # |T f| and, for the terms that cancel inside f (a static deflection's K x
+        # against its load), |T| ||df/dy||_inf max|y|
+        lin["residual_scale"] = float(np.max(np.abs(dY), initial=0.0) + abs(Tv) * max(
+            np.max(np.abs(f), initial=0.0),
+            np.max(rowsum, initial=0.0) * np.max(np.abs(yc), initial=0.0)))
         fp = self._dense_from_nz(jp, "sp_p", M)                            # (M, n, n_p)
         ft = self._dense_from_nz(jt, "sp_t", M)[:, :, 0]                   # (M, n)
         dRdT = -(f + Tv * self.tau_nodes[:, None] * ft).ravel()

@@ -27,10 +27,21 @@ PLOTTERS = {
 }
 
 
+class PlotError(Exception):
+    """A group that cannot be plotted (missing or malformed datasets); one line."""
+
+
 def plot_group(group: h5py.Group, out_dir) -> list:
-    """Write the plots of one analysis group; [] for a type without plots."""
+    """Write the plots of one analysis group; [] for a type without plots. A group whose
+    datasets are not what its type writes raises PlotError naming the group."""
     plotter = PLOTTERS.get(str(group.attrs.get("type", "")))
-    return [] if plotter is None else list(plotter(group, out_dir) or [])
+    if plotter is None:
+        return []
+    try:
+        return list(plotter(group, out_dir) or [])
+    except (KeyError, ValueError, IndexError, TypeError, AttributeError) as err:
+        raise PlotError(f"cannot plot {group.name} ({group.attrs.get('type')}): "
+                        f"{type(err).__name__}: {err}") from None
 
 
 def plot_file(path, out_dir=None) -> list:

@@ -173,7 +173,7 @@ BAD = {
     "continuation ncol": (with_changes("continuation", ncol=9),
                           "analyses[3].ncol: must be <= 7, got 9"),
     "continuation ntst": (with_changes("continuation", ntst="automatic"),
-                          "analyses[3].ntst: must be auto or an integer >= 1"),
+                          "analyses[3].ntst: must be auto or an integer >= 2"),
     "continuation zero excitation": (with_changes("continuation",
                                                   excitation_frequencies=[0.0]),
                                      "analyses[3].excitation_frequencies[0]: must be > 0"),

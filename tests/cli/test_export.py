@@ -50,7 +50,8 @@ bearings:
   - {name: b, node: 4, type: linear, stiffness: [[1.0e7, 0.0], [0.0, 1.2e7]],
      damping: [[1.0e3, 0.0], [0.0, 1.0e3]]}
 analyses:
-  - {name: orbits, type: continuation, speed: 400.0, iso_grade: 2.5,
+  - {name: orbits, type: continuation, speed: 400.0, speed_range: [400.0, 800.0],
+     excitation_frequencies: [100.0], iso_grade: 2.5,
      service_speed: 1000.0, node: 2, ncol: 3}
 """
 

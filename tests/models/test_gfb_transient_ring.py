@@ -289,11 +289,11 @@ analyses:
     type: continuation
     model: nonlinear
     form: forced
-    speed_range: [2000.0, 2600.0]
+    speed_range: [2000.0, 2250.0]
     excitation_frequencies: [700.0]
     deltas: [0.02]
     ds: 150.0
-    max_steps: 2
+    max_steps: 4
     ntst: 10
     ncol: 3
 """
@@ -301,7 +301,8 @@ analyses:
 
 def test_nonlinear_continuation_runs_from_a_case(tmp_path):
     """model: nonlinear end to end on a 3-node shaft on two coarse ringed GFBs: the
-    branch is in rad/s with period 2 pi / Omega_ex, and a ring-less case is refused."""
+    branch is in rad/s with period 2 pi / Omega_ex, it covers the speed range (a branch
+    stopped short is a failure), and a ring-less case is refused when it is read."""
     import h5py
     from gfb_casadi.analysis.periodic import runner as periodic
     from gfb_casadi.case import parse_case
@@ -317,13 +318,17 @@ def test_nonlinear_continuation_runs_from_a_case(tmp_path):
         assert speed[0] == 2000.0 and len(speed) == 3 and np.all(np.diff(speed) > 0)
         np.testing.assert_allclose(b["period"][()], 2 * np.pi / 700.0, rtol=1e-12)
         assert np.all(b["output_max"][()] > b["output_min"][()])      # the ring moves it
-    bare = parse_case(TINY_CASE.replace("    ring: {inner_radius: 0.02, outer_radius: 0.025, "
-                                        "width: 0.03, youngs_modulus: 2.1e11}\n", ""))
-    assert all(b.ring is None for b in bare.bearings)
-    with h5py.File(tmp_path / "s.h5", "w") as f:
-        with pytest.raises(ValueError, match="ring"):
-            periodic.run_continuation(RunContext(bare, tmp_path, quiet=True),
-                                      bare.analysis("cont"), f.create_group("cont"))
+    from gfb_casadi.analysis import AnalysisFailed
+    short = parse_case(TINY_CASE.replace("max_steps: 4", "max_steps: 1"))
+    with h5py.File(tmp_path / "t.h5", "w") as f:
+        with pytest.raises(AnalysisFailed, match="short of the speed range.*max_steps"):
+            periodic.run_continuation(RunContext(short, tmp_path, quiet=True),
+                                      short.analysis("cont"), f.create_group("cont"))
+        assert len(f["cont/branches/0/parameter"]) == 2      # what it computed is kept
+    from gfb_casadi.case import CaseError
+    with pytest.raises(CaseError, match="model: nonlinear needs a foil bearing with a ring"):
+        parse_case(TINY_CASE.replace("    ring: {inner_radius: 0.02, outer_radius: 0.025, "
+                                     "width: 0.03, youngs_modulus: 2.1e11}\n", ""))
 
 
 def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):

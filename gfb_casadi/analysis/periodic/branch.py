@@ -21,6 +21,8 @@ from gfb_casadi.continuation.bifurcation import nontrivial
 from . import model as pm
 
 LOSS_KINDS = ("neimark-sacker", "period-doubling", "branch-point", "fold")
+# the stop reasons of a branch that covered what it was asked to
+COMPLETE = ("parameter left its bounds", "stability lost (stop_on_loss)")
 
 
 def threshold(parameter, stable, special_points, lo=None):
@@ -187,6 +189,13 @@ def branch_job(args: dict) -> dict:
         refined = refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol,
                                    xtol=xtol)
         th = refined if np.isfinite(refined) else located
-    return dict(out, success=len(branch) > 1, message=branch.stop_reason, branch=branch,
+    complete = branch.stop_reason in COMPLETE
+    message = branch.stop_reason if complete else (
+        f"the branch stopped at {branch.parameter[-1]:.6g} rad/s, short of the speed range "
+        f"[{lo:g}, {hi:g}]: {branch.stop_reason}")
+    # a branch that stopped early has no threshold above its last point: unknown, not
+    # "stable throughout"
+    good = len(branch) > 1 and (complete or kind not in ("none",))
+    return dict(out, success=good, complete=complete, message=message, branch=branch,
                 output_max=values.max(axis=1), output_min=values.min(axis=1),
                 threshold=th, threshold_kind=kind, threshold_located=located)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gfb_casadi.analysis import AnalysisFailed
 from gfb_casadi.analysis.sweep import make_executor, run_sweep
 from gfb_casadi.io.results import write_dataset
 from gfb_casadi.io.store import JobStore
@@ -25,13 +26,6 @@ from . import model as pm
 from .branch import branch_job, mesh_size as pm_mesh
 from gfb_casadi.io.branches import write_branch, write_failure
 from .map import anti_resonance, campbell_comparison, mean_ring_threshold
-
-
-def _checked(spec):
-    """The spec, once it has what a run needs beyond what the case file requires."""
-    if spec.speed_range is None:
-        raise ValueError(f"{spec.name}: speed_range [lo, hi] (rad/s) is required")
-    return spec
 
 
 def _job(data, spec, wex, delta, stop_on_loss=False) -> dict:
@@ -88,6 +82,7 @@ class _Record:
     success: bool = False
     message: str = ""
     has_branch: bool = False
+    complete: bool = False
 
 
 def _save_record(f, d, w, outcome, store_branch) -> _Record:
@@ -96,12 +91,13 @@ def _save_record(f, d, w, outcome, store_branch) -> _Record:
     rec = _Record(d, w, message=outcome.error if not outcome.success else v["message"])
     if good:
         rec = _Record(d, w, v["threshold"], v["threshold_kind"], True, v["message"],
-                      store_branch)
+                      store_branch, bool(v["complete"]))
         if store_branch:
             write_branch(f, v)
     f.attrs.update({"delta": d, "excitation_frequency": w, "success": rec.success,
                     "threshold": rec.threshold, "threshold_kind": rec.kind,
-                    "message": rec.message, "has_branch": rec.has_branch})
+                    "message": rec.message, "has_branch": rec.has_branch,
+                    "complete": rec.complete})
     return rec
 
 
@@ -109,7 +105,7 @@ def _load_record(f) -> _Record:
     a = f.attrs
     return _Record(float(a["delta"]), float(a["excitation_frequency"]),
                    float(a["threshold"]), str(a["threshold_kind"]), bool(a["success"]),
-                   str(a["message"]), bool(a["has_branch"]))
+                   str(a["message"]), bool(a["has_branch"]), bool(a["complete"]))
 
 
 def _write_records(group, records, jobstore, labels) -> list:
@@ -130,7 +126,8 @@ def _write_records(group, records, jobstore, labels) -> list:
         jg.create_group(str(i)).attrs.update({
             "delta": rec.delta, "excitation_frequency": rec.excitation_frequency,
             "success": rec.success, "threshold": rec.threshold,
-            "threshold_kind": rec.kind, "branch_index": index[-1], "message": rec.message})
+            "threshold_kind": rec.kind, "branch_index": index[-1], "message": rec.message,
+            "complete": rec.complete})
         if not rec.success:
             write_failure(group, labels[i], rec.message, rec.excitation_frequency, rec.delta)
     return index
@@ -187,7 +184,6 @@ def _run_jobs(ctx, spec, group, grid, jobs, labels, store_branches) -> tuple[lis
 
 def run_continuation(ctx, spec, group) -> bool:
     """Periodic branches in rotor speed, one per (delta, Omega_ex) (Figs 4.3.1-4.3.2)."""
-    spec = _checked(spec)
     data = _model_data(ctx, spec, group)
     grid = [(d, w) for d in spec.delta_values for w in spec.excitation_frequency_values]
     jobs = [_job(data, spec, w, d) for d, w in grid]
@@ -205,13 +201,17 @@ def run_continuation(ctx, spec, group) -> bool:
     write_dataset(group, "threshold_kind", kind, "1", "kind of the first loss", dims)
     group.attrs.update({"model": spec.model, "form": spec.form,
                         "outputs": list(spec.outputs)})
-    return all(i >= 0 for i in index)
+    bad = [f"{labels[i]}: {r.message}" for i, r in enumerate(records)
+           if not (r.success and r.complete)]
+    if bad:
+        raise AnalysisFailed(f"{len(bad)} of {len(grid)} branches failed or stopped short "
+                             f"of the speed range; {bad[0]}")
+    return True
 
 
 def run_stability_map(ctx, spec, group) -> bool:
     """Threshold speed of instability vs excitation frequency per delta (Fig 4.3.3), the
     unexcited threshold, the anti-resonance and Omega_cr2 - Omega_cr1."""
-    spec = _checked(spec)
     data = _model_data(ctx, spec, group)
     model = spec.model
     wex, dl = spec.excitation_frequency_values, spec.delta_values

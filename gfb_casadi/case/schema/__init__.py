@@ -62,6 +62,7 @@ class Key:
     bounds: Mapping = field(default_factory=dict)
     ref: str = ""
     nonempty: bool = True
+    max_items: int = 10_000
 
     @property
     def required(self) -> bool:
@@ -69,14 +70,14 @@ class Key:
 
 
 def key(kind: str, default=REQUIRED, unit: str = "", doc: str = "", *, default_doc="",
-        choices=(), spec=None, ref="", nonempty=True, **bounds):
+        choices=(), spec=None, ref="", nonempty=True, max_items=10_000, **bounds):
     """A dataclass field that is a YAML key (see :class:`Key`); ``bounds``: gt, ge, lt, le."""
     if kind not in KINDS:
         raise ValueError(f"unknown key kind {kind!r}")
     if set(bounds) - {"gt", "ge", "lt", "le"}:
         raise ValueError(f"unknown bounds {sorted(set(bounds) - {'gt', 'ge', 'lt', 'le'})}")
     meta = Key(kind, default, unit, doc, default_doc, tuple(choices), spec,
-               MappingProxyType(dict(bounds)), ref, nonempty)
+               MappingProxyType(dict(bounds)), ref, nonempty, max_items)
     return field(default=default, metadata={"key": meta})
 
 

@@ -6,6 +6,7 @@ and use the rotor's `reduction` when it has one. A key given as `null` takes its
 # the README's text).
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +15,8 @@ from gfb_casadi.case.checks import CaseError, join
 from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS
 
 from . import key
+from .limits import (MAX_MODES, MAX_NODES, MAX_NTST, MAX_PHASES, MAX_REVOLUTIONS,
+                     MAX_SPEEDS, MAX_STEPS, check_branches, check_time_points)
 
 
 def _either(given, path, a, b):
@@ -31,6 +34,29 @@ def _need(given, path, keys, condition):
     for k in keys:
         if k not in given:
             raise CaseError(join(path, k), f"required key missing ({condition})")
+
+
+def _foil_bearings(env, names=None):
+    """The case's foil bearings (those named, or all on the rotor)."""
+    return [b for b in env.bearings if b.type == "foil"
+            and (b.name in names if names is not None else b.node is not None)]
+
+
+def _linear_approach_meshes(env, path, names=None):
+    """The linear approach (thesis 2.2) needs n_theta >= 12 and n_z >= 4."""
+    for b in _foil_bearings(env, names):
+        if b.mesh.n_theta < 12 or b.mesh.n_z < 4:
+            raise CaseError(path, f"bearing '{b.name}': the linear-approach coefficients "
+                            f"this analysis uses need mesh n_theta >= 12 and n_z >= 4, got "
+                            f"{b.mesh.n_theta} x {b.mesh.n_z}")
+
+
+def _static_loads(env, path):
+    """Foil bearings on a rotor take their static reactions as load: two bearing nodes."""
+    nodes = {b.node for b in env.bearings if b.node is not None}
+    if _foil_bearings(env) and len(nodes) < 2:
+        raise CaseError(path, "a rotor on foil bearings needs bearings at two or more "
+                              "nodes (their static reactions are the foil bearings' loads)")
 
 
 def _unbalance_rules(given, path, required: bool):
@@ -87,7 +113,7 @@ class AnalysisSpec:
 class _UnbalanceKeys:
     unbalances: tuple | None = key("blocks", None, doc="unbalances: `node`, "
                                    "`mass_eccentricity` (kg m), `phase` (rad)",
-                                   spec=UnbalanceMass, default_doc="none")
+                                   spec=UnbalanceMass, default_doc="none", max_items=100)
     iso_grade: float | None = key("num", None, "mm/s", "ISO 1940 balance grade G at "
                                   "`node`: `U = m_rotor G / service_speed`, phase 0",
                                   default_doc="none", gt=0)
@@ -112,8 +138,14 @@ class _SystemKeys:
 class ModalSpec(AnalysisSpec):
     """`modal`: eigenvalues, damped natural frequencies, log decrements, whirl and mode
     shapes of the rotor on its bearings at given speeds (thesis 3.1)."""
-    speeds: tuple = key("nums", unit="rad/s", doc="rotor speeds", ge=0)
-    modes: int = key("int", 6, "-", "modes reported per speed", ge=1)
+    speeds: tuple = key("nums", unit="rad/s", doc="rotor speeds", ge=0, max_items=MAX_SPEEDS)
+    modes: int = key("int", 6, "-", "modes reported per speed", ge=1, le=MAX_MODES)
+
+    @classmethod
+    def finish(cls, v, given, path, env):
+        _linear_approach_meshes(env, path)
+        _static_loads(env, path)
+        return v
 
 
 @dataclass(frozen=True)
@@ -121,8 +153,10 @@ class CampbellSpec(AnalysisSpec):
     """`campbell`: the Campbell diagram, critical speeds and threshold speed of
     instability (thesis 3.1)."""
     speed_range: tuple = key("range", unit="rad/s", doc="`[low, high]`")
-    n_speeds: int = key("int", 50, "-", "evenly spaced speeds", ge=2)
-    modes: int = key("int", 6, "-", "modes per speed", ge=1)
+    n_speeds: int = key("int", 50, "-", "evenly spaced speeds", ge=2, le=MAX_SPEEDS)
+    modes: int = key("int", 6, "-", "modes per speed", ge=1, le=MAX_MODES)
+
+    finish = ModalSpec.finish
 
 
 @dataclass(frozen=True)
@@ -130,12 +164,13 @@ class UnbalanceSpec(_UnbalanceKeys, AnalysisSpec):
     """`unbalance`: the synchronous unbalance response (thesis 2.4.38); give
     `unbalances` or `iso_grade` with `service_speed` and `node`."""
     speed_range: tuple = key("range", unit="rad/s", doc="`[low, high]`")
-    n_speeds: int = key("int", 100, "-", "evenly spaced speeds", ge=2)
+    n_speeds: int = key("int", 100, "-", "evenly spaced speeds", ge=2, le=MAX_SPEEDS)
     output_nodes: tuple | None = key("nodes", None, doc="nodes whose response is stored",
-                                     default_doc="the unbalance nodes")
+                                     default_doc="the unbalance nodes", max_items=MAX_NODES)
 
     @classmethod
     def finish(cls, v, given, path, env):
+        ModalSpec.finish(v, given, path, env)
         _unbalance_rules(given, path, required=True)
         if v["output_nodes"] is None:
             nodes = {u.node for u in v["unbalances"]} if v["unbalances"] else {v["node"]}
@@ -152,10 +187,11 @@ class _LoadKeys:
     load_newton: float | None = key("num", None, "N", "the load in newtons (instead of "
                                     "load)", gt=0)
     bearing_numbers: tuple | None = key("nums", None, "-", "`Lambda = 6 mu Omega R^2 / "
-                                        "(p0 c^2)`; or speeds", gt=0)
+                                        "(p0 c^2)`; or speeds", gt=0, max_items=MAX_SPEEDS)
     speeds: tuple | None = key("nums", None, "rad/s", "journal speeds; or bearing_numbers",
-                               gt=0)
-    whirl_ratio: float = key("num", 1.0, "-", "whirl frequency / rotor speed")
+                               gt=0, max_items=MAX_SPEEDS)
+    whirl_ratio: float = key("num", 1.0, "-", "whirl frequency / rotor speed, not 0 "
+                             "(negative: backward whirl)")
 
     @classmethod
     def finish(cls, v, given, path, env):
@@ -169,6 +205,12 @@ class _LoadKeys:
         if ("bearing_numbers" in given) == ("speeds" in given):
             raise CaseError(join(path, "bearing_numbers"), "give exactly one of "
                                                            "bearing_numbers, speeds")
+        if v["whirl_ratio"] == 0.0:
+            raise CaseError(join(path, "whirl_ratio"), "must not be 0 (the damping is "
+                                                       "the force per whirl velocity)")
+        _linear_approach_meshes(env, path, [v["bearing"]])
+        if bearing.node is not None and "load" not in given and "load_newton" not in given:
+            _static_loads(env, path)
         return v
 
 
@@ -178,7 +220,7 @@ class CoefficientsSpec(_LoadKeys, AnalysisSpec):
     approach, thesis 2.2) over bearing numbers or speeds; on a rotor the load defaults to
     the bearing's static reaction."""
     compliances: tuple | None = key("nums", None, "-", "foil compliances to sweep",
-                                    default_doc="the bearing's own", ge=0)
+                                    default_doc="the bearing's own", ge=0, max_items=1000)
 
 
 @dataclass(frozen=True)
@@ -187,10 +229,18 @@ class CoefficientsExcitedSpec(_LoadKeys, AnalysisSpec):
     deformation (thesis 2.3), with each coefficient's mean, amplitude ratio and phase
     (the bearing needs a `ring`)."""
     excitation_frequencies: tuple = key("nums", unit="rad/s", doc="Omega_ex of the ring "
-                                        "load", gt=0)
+                                        "load", gt=0, max_items=1000)
     dh_over_clearance: float = key("num", unit="-", doc="ring deformation amplitude dh "
                                    "of (2.3.4) over the clearance", ge=0, lt=1)
-    n_phase: int = key("int", 24, "-", "phases over one ring period", ge=2)
+    n_phase: int = key("int", 24, "-", "phases over one ring period", ge=2, le=MAX_PHASES)
+
+    @classmethod
+    def finish(cls, v, given, path, env):
+        super().finish(v, given, path, env)
+        if next(b for b in env.bearings if b.name == v["bearing"]).ring is None:
+            raise CaseError(join(path, "bearing"), f"bearing '{v['bearing']}' needs a "
+                                                   "'ring' block (thesis 2.3)")
+        return v
 
 
 # ---------------------------------------------------------------- nonlinear analyses
@@ -199,17 +249,25 @@ class EquilibriumSpec(_SystemKeys, AnalysisSpec):
     """`equilibrium`: static equilibrium of the nonlinear rotor-GFB system and its
     linearisation (thesis 2.1, Fig 4.1.4c)."""
     speeds: tuple = key("nums", unit="rad/s", doc="Newton from the rigid-support guess, "
-                        "then from the previous speed's equilibrium", ge=0)
-    modes: int = key("int", 6, "-", "rotor modes reported per speed", ge=1)
+                        "then from the previous speed's equilibrium", ge=0,
+                        max_items=MAX_SPEEDS)
+    modes: int = key("int", 6, "-", "rotor modes reported per speed", ge=1, le=MAX_MODES)
     whirl_frequencies: tuple | None = key("nums", None, "rad/s", "whirl frequencies of "
                                           "the foil bearings' K, C from the linearised "
                                           "transient model", default_doc="synchronous",
-                                          gt=0)
+                                          gt=0, max_items=1000)
     compare_linear: bool = key("bool", False, doc="also modal analysis of the full and of "
                                "the reduced rotor on the bearings' linear coefficients "
                                "(Fig 4.1.4c)")
     rotor_fraction: float = key("num", 0.4, "-", "eigenvectors with at least this share "
                                 "in the rotor coordinates are rotor modes", ge=0, le=1)
+
+    @classmethod
+    def finish(cls, v, given, path, env):
+        _static_loads(env, path)
+        if v["compare_linear"]:
+            _linear_approach_meshes(env, path)
+        return v
 
 
 TRANSIENT_MODES = ("run_up", "constant_speed", "initial_value")
@@ -229,14 +287,14 @@ class TransientSpec(_SystemKeys, _UnbalanceKeys, AnalysisSpec):
     speed: float | None = key("num", None, "rad/s", "speed (constant_speed, "
                               "initial_value)", default_doc="req otherwise", gt=0)
     revolutions: int = key("int", 50, "-", "shaft revolutions simulated (constant_speed, "
-                           "initial_value)", ge=1)
+                           "initial_value)", ge=1, le=MAX_REVOLUTIONS)
     initial_displacement: Displacement | None = key(
         "block", None, doc="initial_value only: `{node, x, y}` (m) added to the "
         "equilibrium", spec=Displacement, default_doc="none")
     output_nodes: tuple | None = key("nodes", None, doc="nodes whose x, y are stored",
-                                     default_doc="the bearing nodes")
+                                     default_doc="the bearing nodes", max_items=MAX_NODES)
     samples_per_revolution: int = key("int", 32, "-", "output points per shaft "
-                                      "revolution", ge=2)
+                                      "revolution", ge=2, le=10_000)
     method: str = key("choice", "cvodes", doc="`cvodes` (CasADi's BDF on the generated C "
                       "and Jacobian, fastest), `BDF` or `Radau` (scipy, generated sparse "
                       "Jacobian)", choices=("cvodes", "BDF", "Radau"))
@@ -261,6 +319,15 @@ class TransientSpec(_SystemKeys, _UnbalanceKeys, AnalysisSpec):
         if mode != "initial_value":
             _only(given, path, ("initial_displacement",), "mode initial_value")
         _unbalance_rules(given, path, required=False)
+        _static_loads(env, path)
+        if v["compare_linear"]:
+            _linear_approach_meshes(env, path)
+        if mode == "run_up":                       # revolutions of the run-up
+            lo, hi = v["speed_range"]
+            revolutions = (hi ** 2 - lo ** 2) / (4 * math.pi * v["acceleration"])
+        else:
+            revolutions = v["revolutions"]
+        check_time_points(path, revolutions, v["samples_per_revolution"])
         return v
 
 
@@ -276,20 +343,19 @@ class _PeriodicKeys(AnalysisSpec):
     form: str = key("choice", "forced", doc="`forced` (explicit time) or `oscillator` "
                     "(the thesis's autonomising oscillator, 2.5.2)",
                     choices=("forced", "oscillator"))
-    speed_range: tuple | None = key("range", None, "rad/s", "`[low, high]`: continuation "
-                                    "range and range of the coefficient tables",
-                                    default_doc="needed to run")
+    speed_range: tuple = key("range", unit="rad/s", doc="`[low, high]`: continuation "
+                             "range and range of the coefficient tables")
     excitation_frequencies: tuple | None = key(
         "nums", None, "rad/s", "excitation frequencies Omega_ex; or the next two",
-        default_doc="needed to run", gt=0)
+        default_doc="req, or the range", gt=0, max_items=1000)
     excitation_frequency_range: tuple | None = key(
         "range", None, "rad/s", "`[a, b]` (0 < a < b) of evenly spaced frequencies",
         default_doc="none", gt=0)
     n_excitation_frequencies: int = key("int", 25, "-", "their number (with "
-                                        "excitation_frequency_range)", ge=1)
+                                        "excitation_frequency_range)", ge=1, le=1000)
     deltas: tuple | None = key("nums", None, "-", "amplitude ratios delta (`model: "
                                "nonlinear`: each ring's dh/c of (2.3.4))",
-                               default_doc=f"[{DEFAULT_DELTA}]")
+                               default_doc=f"[{DEFAULT_DELTA}]", max_items=100)
     delta: float | None = key("num", None, "-", "one amplitude ratio (instead of deltas)",
                               default_doc="none")
     modulation: dict | None = key(
@@ -303,18 +369,20 @@ class _PeriodicKeys(AnalysisSpec):
         "`deltas: [1.0]`", spec=ModulationSource, default_doc="none")
     outputs: tuple | None = key("outputs", None, "", "`bearing.<name>.x|y` or "
                                 "`rotor.node<k>.x|y`: max and min over the period stored "
-                                "per point (m)", default_doc="bearing.<first>.x")
+                                "per point (m)", default_doc="bearing.<first>.x",
+                                max_items=100)
     ds: float = key("num", 100.0, "rad/s", "first continuation step (adapts up to 4 ds)",
                     gt=0)
-    max_steps: int = key("int", 400, "-", "most points per branch", ge=1)
+    max_steps: int = key("int", 400, "-", "most points per branch", ge=1, le=MAX_STEPS)
     ntst: object = key("ntst", "auto", "-", "collocation intervals; `auto`: `max(12, 2 "
-                       "max_frequency / Omega_ex)`")
+                       "max_frequency / Omega_ex)`", ge=2, le=MAX_NTST)
     ncol: int = key("int", 6, "-", "collocation points per interval (Gauss-Legendre)",
                     ge=1, le=7)
     max_frequency: float = key("num", 2500.0, "rad/s", "highest frequency the auto mesh "
                                "resolves over a period", gt=0)
     table_points: int = key("int", FOIL_TABLE_POINTS, "-", "`model: linear` only: speeds "
-                            "of each foil bearing's coefficient table", ge=1)
+                            "of each foil bearing's coefficient table", ge=1,
+                            le=MAX_SPEEDS)
     speed: float | None = key("num", None, "rad/s", "read by gfb export only: speed of the "
                               "exported initial state", default_doc="speed_range[0]", ge=0)
     scheme: str = key("choice", "gauss", doc="read by gfb export only: collocation scheme "
@@ -331,9 +399,22 @@ class _PeriodicKeys(AnalysisSpec):
         if v["model"] == "nonlinear":          # the rings excite the foil bearings
             _only(given, path, ("modulation", "modulation_from", "table_points"),
                   "model linear")
+        if "excitation_frequencies" not in given and "excitation_frequency_range" not in given:
+            raise CaseError(join(path, "excitation_frequencies"), "required key missing "
+                            "(give excitation_frequencies or excitation_frequency_range)")
         on_rotor = [b.name for b in env.bearings if b.node is not None]
         if v["outputs"] is None and on_rotor:
             v["outputs"] = (f"bearing.{on_rotor[0]}.x",)
+        n_ex = (len(v["excitation_frequencies"]) if v["excitation_frequencies"] is not None
+                else v["n_excitation_frequencies"])
+        n_delta = len(v["deltas"]) if v["deltas"] is not None else 1
+        check_branches(path, n_delta, n_ex, v["max_steps"])
+        _static_loads(env, path)
+        if v["model"] == "linear":
+            _linear_approach_meshes(env, path)
+        elif not any(b.ring is not None for b in _foil_bearings(env)):
+            raise CaseError(join(path, "model"), "model: nonlinear needs a foil bearing "
+                            "with a ring block on the rotor (bearings[i].ring)")
         return v
 
     @property
@@ -377,8 +458,8 @@ class StabilityMapSpec(ContinuationSpec):
     campbell_speed_range: tuple = key("range", (200.0, 3000.0), "rad/s", "Campbell diagram "
                                       "of the unexcited rotor on the linear-approach "
                                       "coefficients: critical speeds (thesis 3.3.1)")
-    campbell_points: int = key("int", 30, "-", "its speeds", ge=2)
-    modes: int = key("int", 8, "-", "its modes", ge=1)
+    campbell_points: int = key("int", 30, "-", "its speeds", ge=2, le=MAX_SPEEDS)
+    modes: int = key("int", 8, "-", "its modes", ge=1, le=MAX_MODES)
     campbell: str | None = key("analysis", None, doc="name of a campbell analysis listed "
                                "earlier: its critical_speeds are copied beside",
                                ref="campbell", default_doc="none")
@@ -391,7 +472,8 @@ class StabilityMapSpec(ContinuationSpec):
                          "boundary in (Omega_ex, Omega) by two-parameter continuation from "
                          "the map's anti-resonance peak, both ways")
     boundary_ds: float = key("num", 25.0, "rad/s", "its step", gt=0)
-    boundary_max_steps: int = key("int", 80, "-", "its steps per direction", ge=1)
+    boundary_max_steps: int = key("int", 80, "-", "its steps per direction", ge=1,
+                                  le=MAX_STEPS)
 
 
 ANALYSIS_SPECS = {"modal": ModalSpec, "campbell": CampbellSpec, "unbalance": UnbalanceSpec,

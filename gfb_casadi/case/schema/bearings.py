@@ -14,6 +14,7 @@ from gfb_casadi.models.bearings.foil.options import (DEFAULT_CLAMP_WIDTH, DEFAUL
                                                      SCHEMES, SUBAMBIENT)
 
 from . import key
+from .limits import MAX_SPEEDS, MAX_THETA, MAX_Z, check_cells
 
 BEARING_TYPES = ("linear", "foil")
 
@@ -49,7 +50,8 @@ class LinearBearingSpec:
     damping: np.ndarray = key("matrix", None, "N s/m", "same form as stiffness",
                               default_doc="zero")
     speeds: tuple | None = key("nums", None, "rad/s", "strictly increasing speeds of the "
-                               "tables", default_doc="none (constant)", ge=0)
+                               "tables", default_doc="none (constant)", ge=0,
+                               max_items=MAX_SPEEDS)
 
     @classmethod
     def finish(cls, v, given, path, env):
@@ -69,12 +71,20 @@ class LinearBearingSpec:
 
 @dataclass(frozen=True)
 class FoilGeometry:
-    """Bearing geometry (`bearings[i].geometry`)."""
+    """Bearing geometry (`bearings[i].geometry`); the clearance well below the radius."""
     radius: float = key("num", unit="m", doc="journal radius R", gt=0)
     length: float = key("num", unit="m", doc="bearing length L", gt=0)
     clearance: float = key("num", unit="m", doc="radial clearance c", gt=0)
     foil_start_angle: float = key("num", unit="rad", doc="angle chi of the foil's fixed "
                                   "end, from the horizontal x axis towards y")
+
+    @classmethod
+    def finish(cls, v, given, path, env):
+        if v["clearance"] >= 0.1 * v["radius"]:
+            raise CaseError(join(path, "clearance"), f"must be < radius / 10 (a film "
+                            f"thin against the journal), got {v['clearance']:g} m for a "
+                            f"radius of {v['radius']:g} m")
+        return v
 
 
 @dataclass(frozen=True)
@@ -105,9 +115,16 @@ class FoilSupport:
 @dataclass(frozen=True)
 class FoilMesh:
     """Finite-difference mesh of the film (`bearings[i].mesh`)."""
-    n_theta: int = key("int", 43, "-", "intervals around, from the foil start", ge=4)
+    n_theta: int = key("int", 43, "-", "intervals around, from the foil start (the linear "
+                       "approach needs >= 12)", ge=4, le=MAX_THETA)
     n_z: int = key("int", 23, "-", "intervals along the bearing (the transient models: "
-                   "(n_z + 1) // 2 on the half length)", ge=2)
+                   "(n_z + 1) // 2 on the half length; the linear approach needs >= 4)",
+                   ge=2, le=MAX_Z)
+
+    @classmethod
+    def finish(cls, v, given, path, env):
+        check_cells(path, v["n_theta"], v["n_z"])
+        return v
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ import numpy as np
 from gfb_casadi.case.checks import CaseError, join
 
 from . import key
+from .limits import MAX_ELEMENTS, MAX_MODES, MAX_NODES, check_nodes
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,8 @@ class ShaftSectionSpec:
                                 gt=0)
     inner_diameter: float = key("num", 0.0, "m", "inner diameter of the mass section, "
                                 "< outer_diameter", ge=0)
-    elements: int = key("int", 1, "-", "number of equal beam elements", ge=1)
+    elements: int = key("int", 1, "-", "number of equal beam elements", ge=1,
+                        le=MAX_ELEMENTS)
     material: Material = key("material", None, doc="a key of `rotor.materials`; may be "
                              "left out when only one material is defined",
                              default_doc="the only material")
@@ -146,8 +148,10 @@ class ReductionSpec:
     frequency error."""
     method: str = key("choice", doc="reduction method", choices=("guyan", "component_modes"))
     masters: tuple = key("nodes", (), doc="nodes kept besides the bearing and disk nodes",
+                         max_items=MAX_NODES,
                          nonempty=False)
     modes: int = key("int", 0, "-", "fixed-interface modes (req with component_modes)",
+                     le=MAX_MODES,
                      default_doc="none", ge=1)
 
     @classmethod
@@ -161,10 +165,12 @@ class ReductionSpec:
 class RotorSpec:
     """The rotor (`rotor`): absent for a bearing-alone case. Nodes are numbered from 0 at
     the left end of the shaft."""
-    materials: Mapping = key("mapping", doc="name -> material", spec=Material)
-    shaft: tuple = key("blocks", doc="shaft sections from the left end",
+    materials: Mapping = key("mapping", doc="name -> material", spec=Material,
+                             max_items=100)
+    shaft: tuple = key("blocks", doc="shaft sections from the left end", max_items=MAX_NODES,
                        spec=ShaftSectionSpec)
-    disks: tuple = key("blocks", (), doc="rigid disks", spec=DiskSpec, nonempty=False)
+    disks: tuple = key("blocks", (), doc="rigid disks", spec=DiskSpec, nonempty=False,
+                       max_items=MAX_NODES)
     rayleigh: Rayleigh = key("block", Rayleigh(), doc="Rayleigh damping", spec=Rayleigh,
                              default_doc="0, 0")
     gravity: float = key("num", 9.81, "m/s^2", "gravity along -y (y is vertical, up); 0 "
@@ -178,6 +184,7 @@ class RotorSpec:
             env.materials = value
         elif name == "shaft":
             env.n_node = sum(s.elements for s in value) + 1
+            check_nodes("rotor.shaft", env.n_node)
 
     @property
     def n_node(self) -> int:

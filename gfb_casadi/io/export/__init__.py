@@ -43,6 +43,8 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -279,6 +281,16 @@ def _periodic_options(spec) -> tuple[int, str]:
 
 # --------------------------------------------------------------------------- entry
 
+def _install(staging: Path, out: Path, names) -> list[Path]:
+    """Move the files written in ``staging`` into ``out`` by rename: a symbolic link in
+    ``out`` under one of their names is replaced, never written through."""
+    files = []
+    for name in names:
+        os.replace(staging / name, out / name)
+        files.append(out / name)
+    return files
+
+
 def export_case(case, out_dir, force: bool = False,
                 progress: Callable[[str], None] | None = None, prefix: str = "gfb",
                 collocation: bool | None = None) -> ExportReport:
@@ -314,8 +326,9 @@ def export_case(case, out_dir, force: bool = False,
     base = f"{prefix}_model"
     try:
         out.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".gfb_export_", dir=out))
         say(f"generating C for {', '.join(f.name() for f in funcs)}")
-        c_path, h_path = codegen.write_c_source(funcs, base, out)
+        c_path, h_path = codegen.write_c_source(funcs, base, staging)
     except OSError as err:
         raise ExportError(f"--out {out_dir}: cannot write: {err.strerror or err}") from None
     header = h_path.read_text()
@@ -364,13 +377,14 @@ def export_case(case, out_dir, force: bool = False,
                                   .replace("Radau", "Radau IIA"), NCOL=basis.m)
                          if basis is not None else tpl.NO_COLLOCATION), **common),
     }
-    files = [c_path, h_path]
     try:
         for name, text in texts.items():
-            (out / name).write_text(text)
-            files.append(out / name)
+            (staging / name).write_text(text)
+        files = _install(staging, out, [c_path.name, h_path.name, *texts])
     except OSError as err:
         raise ExportError(f"--out {out_dir}: cannot write: {err.strerror or err}") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
     say(f"wrote {len(files)} files to {out}")
     return ExportReport(out, files, system.n_state, len(PARAM_NAMES),
                         [f.name() for f in funcs],
