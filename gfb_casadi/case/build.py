@@ -140,9 +140,9 @@ def unbalances(spec, model) -> list:
     rad)``: its ``unbalances``, or the ISO 1940 grade ``U = m_rotor G / service_speed``
     at ``node`` (phase 0), or none."""
     from gfb_casadi.models.system import Unbalance
-    if spec.unbalances is not None:
+    if getattr(spec, "unbalances", None) is not None:     # (analyses without the keys:
         return [Unbalance(u.node, u.mass_eccentricity, u.phase) for u in spec.unbalances]
-    if spec.iso_grade is None:
+    if getattr(spec, "iso_grade", None) is None:           # no unbalance)
         return []
     me = iso1940_unbalance(spec.iso_grade, model.total_mass, spec.service_speed)
     return [Unbalance(spec.node, me, 0.0)]

@@ -78,14 +78,6 @@ class FoilGeometry:
     foil_start_angle: float = key("num", unit="rad", doc="angle chi of the foil's fixed "
                                   "end, from the horizontal x axis towards y")
 
-    @classmethod
-    def finish(cls, v, given, path, env):
-        if v["clearance"] >= 0.1 * v["radius"]:
-            raise CaseError(join(path, "clearance"), f"must be < radius / 10 (a film "
-                            f"thin against the journal), got {v['clearance']:g} m for a "
-                            f"radius of {v['radius']:g} m")
-        return v
-
 
 @dataclass(frozen=True)
 class Gas:
@@ -185,6 +177,10 @@ class FoilBearingSpec:
     @classmethod
     def finish(cls, v, given, path, env):
         check_node(v, path, env)
+        g = v["geometry"]
+        if g.clearance >= 0.1 * g.radius:          # the film is thin against the journal
+            raise CaseError(join(path, "geometry.clearance"), f"must be < radius / 10, got "
+                            f"{g.clearance:g} m for a radius of {g.radius:g} m")
         return v
 
 
