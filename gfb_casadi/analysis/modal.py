@@ -13,7 +13,8 @@ conjugate pair the one with omega_d > 0 is kept. Log decrement
 ``delta = -2 pi sigma / omega_d``, damping ratio ``zeta = -sigma / |lambda|``. Whirl:
 at each node the orbit ``x + i y = f exp(i w t) + b exp(-i w t)`` is split into its
 forward (with the spin, +z) and backward circles, f = (x + i y)/2 and
-b = conj(x - i y)/2; the mode is forward if sum |f|^2 > sum |b|^2 over the nodes.
+b = conj(x - i y)/2; the mode is forward if sum |f|^2 > sum |b|^2 over the nodes, planar
+if the two are equal to WHIRL_TOL (an unbalance excites both kinds).
 """
 from __future__ import annotations
 
@@ -37,9 +38,11 @@ class ModalResult:
 
     eigenvalues (n,) complex [1/s], Im > 0; damped_frequency (n,) [rad/s];
     log_decrement (n,) [-]; damping_ratio (n,) [-]; forward (n,) bool (forward whirl);
-    whirl (n,) str "forward"/"backward"; forward_fraction (n,) in [0, 1]: share of the
+    whirl (n,) str "forward", "backward" or "planar" (forward_fraction within
+    WHIRL_TOL of 0.5); forward_fraction (n,) in [0, 1]: share of the
     forward circles in the orbit energy sum |f|^2 / (sum |f|^2 + sum |b|^2);
-    shapes (ndof_full, n) complex, full-model DOFs, normalised to max |x|,|y| = 1.
+    shapes (ndof_full, n) complex, full-model DOFs, normalised to max |x|,|y| = 1
+    (to SHAPE_TIE; ``normalise_shapes``).
     overdamped (m,) complex [1/s]: the non-oscillating eigenvalues, listed apart: real
     ones, and the Im > 0 member of pairs with damping ratio >= OVERDAMPED_RATIO (with
     Rayleigh beta > 0 the stiff element modes are overdamped, and at speed gyroscopic
@@ -92,6 +95,10 @@ REAL_TOL = 1e-7   # |Im lambda| <= REAL_TOL |lambda|: a real (overdamped) eigenv
 OVERDAMPED_RATIO = 0.999
 NEUTRAL_TOL = 1e-6   # log decrements above -1e-6 count as neutral (round-off of undamped modes)
 PAIR_TOL = 1e-6   # |lambda_i - lambda_j| <= PAIR_TOL |lambda_i|: a degenerate pair
+SHAPE_TIE = 1e-3  # relative: translations this close to the largest tie (normalise_shapes)
+WHIRL_TOL = 1e-6  # |forward_fraction - 0.5| <= WHIRL_TOL: a planar mode (no whirl); a
+# mode on orthotropic supports without gyroscopic coupling has 0.5 +- 1e-14, which
+# rounding would otherwise call forward or backward
 
 
 def split_degenerate_pairs(lam: np.ndarray, shapes: np.ndarray) -> np.ndarray:
@@ -122,6 +129,25 @@ def split_degenerate_pairs(lam: np.ndarray, shapes: np.ndarray) -> np.ndarray:
     return shapes
 
 
+def normalise_shapes(shapes: np.ndarray) -> np.ndarray:
+    """Shapes (ndof_full, n_mode) scaled so that their largest translation is 1 (real).
+
+    The reference entry is the first, in the order x_0, y_0, x_1, y_1, ..., within
+    SHAPE_TIE of the largest |x|, |y|: circular whirl (|x| = |y|) and symmetric rotors
+    (equal nodes) make ties, which rounding would otherwise break differently on each
+    machine (a nearly circular whirl's |x| / |y| - 1 moved between -5.6e-6 and -4.5e-7
+    under 1e-15 changes of K). The largest translation is therefore 1 to SHAPE_TIE.
+    """
+    n_node = shapes.shape[0] // N_DOF_NODE
+    rows = np.ravel(np.column_stack([X + N_DOF_NODE * np.arange(n_node),
+                                     Y + N_DOF_NODE * np.arange(n_node)]))
+    amp = np.abs(shapes[rows])                              # (2 n_node, n_mode)
+    top = amp.max(axis=0, initial=0.0)
+    ref_row = rows[np.argmax(amp >= (1 - SHAPE_TIE) * top, axis=0)]
+    ref = shapes[ref_row, np.arange(shapes.shape[1])]
+    return shapes / np.where(top > 0, ref, 1.0)
+
+
 def eigen(model, bearings: Sequence[BearingCoefficients], speed: float,
           n_modes: int) -> ModalResult:
     """Damped modes of the rotor on ``bearings`` at ``speed`` [rad/s]: the first
@@ -135,25 +161,26 @@ def eigen(model, bearings: Sequence[BearingCoefficients], speed: float,
     ratio = -lam.real / np.maximum(np.abs(lam), np.finfo(float).tiny)
     critical = (lam.imag > 0) & ~real & (ratio >= OVERDAMPED_RATIO)
     osc = (lam.imag > 0) & ~real & ~critical
-    order = np.argsort(lam.imag[osc])[:n_modes]
+    order = np.argsort(lam.imag[osc], kind="stable")
     lam_o = lam[osc][order]
     t = basis(model)
     shapes = vec[:, osc][:, order]
     if t is not None:
         shapes = t @ shapes
-    shapes = split_degenerate_pairs(lam_o, shapes)
-    amp = np.max(np.abs(np.vstack([shapes[X::N_DOF_NODE], shapes[Y::N_DOF_NODE]])), axis=0)
-    peak = np.argmax(np.abs(np.vstack([shapes[X::N_DOF_NODE], shapes[Y::N_DOF_NODE]])), axis=0)
-    ref = np.vstack([shapes[X::N_DOF_NODE], shapes[Y::N_DOF_NODE]])[peak, np.arange(len(peak))]
-    shapes = shapes / np.where(amp > 0, ref, 1.0)
+    # pairs split before the list is cut, so that an odd n_modes keeps a pure whirl
+    shapes = split_degenerate_pairs(lam_o, shapes)[:, :n_modes]
+    lam_o = lam_o[:n_modes]
+    shapes = normalise_shapes(shapes)
     wd = lam_o.imag
     ff = whirl_fraction(shapes)
-    fwd = ff > 0.5
+    fwd = ff > 0.5 + WHIRL_TOL
     return ModalResult(
         speed=float(speed), eigenvalues=lam_o, damped_frequency=wd,
         log_decrement=-2 * np.pi * lam_o.real / wd,
         damping_ratio=-lam_o.real / np.abs(lam_o),
-        forward=fwd, whirl=np.where(fwd, "forward", "backward"), forward_fraction=ff,
+        forward=fwd, whirl=np.where(fwd, "forward", np.where(ff < 0.5 - WHIRL_TOL,
+                                                             "backward", "planar")),
+        forward_fraction=ff,
         shapes=shapes, overdamped=np.concatenate([np.sort(lam[real].real)[::-1],
                                                   np.sort_complex(lam[critical])[::-1]]))
 
@@ -165,8 +192,8 @@ def eigen(model, bearings: Sequence[BearingCoefficients], speed: float,
 class CampbellResult:
     """Campbell diagram. speeds (n_speed,) [rad/s]; damped_frequency, log_decrement,
     damping_ratio, forward_fraction (n_speed, n_mode), NaN where fewer modes were found;
-    forward (n_speed, n_mode) bool; critical_speeds (n_crit,) [rad/s], ascending, where a
-    forward-whirl frequency crosses the synchronous line omega = Omega (linear
+    forward (n_speed, n_mode) bool; critical_speeds (n_crit,) [rad/s], ascending, where the
+    frequency of a forward or planar mode crosses the synchronous line omega = Omega (linear
     interpolation between speeds); threshold_speed [rad/s] or None: the first speed at
     which the smallest log decrement over the modes crosses zero from positive to
     negative (interpolated; below -neutral_tol); unstable_from_start: True if already
@@ -230,7 +257,8 @@ def campbell(model, bearings: Sequence[BearingCoefficients], speeds: Sequence[fl
         wd[i, :n], dec[i, :n], zeta[i, :n] = r.damped_frequency, r.log_decrement, r.damping_ratio
         ff[i, :n], fwd[i, :n] = r.forward_fraction, r.forward
     threshold = threshold_speed(speeds, dec, neutral_tol)
-    return CampbellResult(speeds, wd, dec, zeta, fwd, ff, critical_speeds(speeds, wd, fwd),
+    crit = critical_speeds(speeds, wd, ff >= 0.5 - WHIRL_TOL)
+    return CampbellResult(speeds, wd, dec, zeta, fwd, ff, crit,
                           None if np.isnan(threshold) else threshold,
                           bool(_least(dec, neutral_tol)[0] < 0))
 

@@ -23,8 +23,6 @@ from gfb_casadi.analysis.modal import NEUTRAL_TOL, OVERDAMPED_RATIO as OVERDAMPE
 from gfb_casadi.conventions import N_DOF_NODE
 from gfb_casadi.io.results import write_dataset
 
-WHIRL_TOL = 1e-6     # |forward_fraction - 0.5| below this: planar mode, whirl 0
-
 
 def _modes_at(ctx, spec, speeds, bearings, model):
     """Eigen-analysis at each speed, padded to spec.modes with NaN."""
@@ -45,9 +43,8 @@ def _modes_at(ctx, spec, speeds, bearings, model):
                     "forward_fraction"):
             out[key][i, :k] = getattr(r, key)[keep]
         out["forward"][i, :k] = r.forward[keep]
-        ff = np.asarray(r.forward_fraction)[keep]
-        out["whirl"][i, :k] = np.where(ff > 0.5 + WHIRL_TOL, 1,
-                                       np.where(ff < 0.5 - WHIRL_TOL, -1, 0))
+        whirl = r.whirl[keep]
+        out["whirl"][i, :k] = np.select([whirl == "forward", whirl == "backward"], [1, -1], 0)
         shapes[i, :k, :, 0] = r.shapes[0::N_DOF_NODE][:, keep].T
         shapes[i, :k, :, 1] = r.shapes[1::N_DOF_NODE][:, keep].T
         ctx.progress(spec.name, i + 1, n, f"{s:.4g} rad/s")
@@ -145,9 +142,10 @@ def _write_reduction_error(ctx, spec, sub, model, reduced, speeds, bearings):
 def run_campbell(ctx, spec, group) -> bool:
     """Damped natural frequencies vs speed, critical speeds and the threshold speed."""
     _, speeds, _, out, _ = _modes(ctx, spec, group)
-    crit = modal.critical_speeds(speeds, out["damped_frequency"], out["forward"])
+    crit = modal.critical_speeds(speeds, out["damped_frequency"], out["whirl"] >= 0)
     write_dataset(group, "critical_speeds", np.asarray(crit, dtype=float), "rad/s",
-                  "speeds where a forward-whirl frequency crosses the synchronous line",
+                  "speeds where the frequency of a forward or planar mode crosses the "
+                  "synchronous line",
                   dims=["critical_speeds"])
     threshold = modal.threshold_speed(speeds, out["log_decrement"])
     write_dataset(group, "threshold_speed", threshold, "rad/s",

@@ -8,7 +8,7 @@ Periodic orbits (multipliers ``mu``, the trivial one removed for autonomous prob
   of all unstable multipliers both change by 2 (location: |mu_c| - 1);
 - branch point: the sign of prod(mu_r - 1) changes without a fold (location: mu_r - 1).
 Equilibria (eigenvalues ``lam`` of df/dy): Hopf when the number of complex eigenvalues
-with positive real part changes (location: Re lam_c nearest the imaginary axis); fold
+with positive real part changes (location: Re of the eigenvalue that crossed); fold
 from the tangent. Location is a secant (Illinois) iteration in pseudo-arclength.
 """
 from __future__ import annotations
@@ -18,6 +18,28 @@ import numpy as np
 from . import floquet
 
 REAL_TOL = 1e-7
+# A multiplier within UNIT_TOL of the unit circle, an eigenvalue within NEUTRAL_TOL
+# max(1, max |lambda|) of the imaginary axis, is neutral and counts as stable: located
+# special points sit there to ~1e-10, and an undamped mode has Re lambda ~ +-1e-16, so a
+# bare sign test would call them stable on one BLAS kernel and unstable on another.
+UNIT_TOL = 1e-9
+NEUTRAL_TOL = 1e-9
+
+
+def unstable_multipliers(mu: np.ndarray) -> np.ndarray:
+    """Mask of the multipliers outside the unit circle by more than UNIT_TOL."""
+    return np.abs(np.asarray(mu, complex)) > 1.0 + UNIT_TOL
+
+
+def neutral_band(lam: np.ndarray) -> float:
+    """NEUTRAL_TOL max(1, max |lambda|): real parts within it of 0 are neutral."""
+    return NEUTRAL_TOL * max(1.0, float(np.max(np.abs(np.asarray(lam)), initial=0.0)))
+
+
+def unstable_eigenvalues(lam: np.ndarray) -> np.ndarray:
+    """Mask of the eigenvalues right of the imaginary axis by more than the neutral band."""
+    lam = np.asarray(lam, complex)
+    return lam.real > neutral_band(lam)
 
 
 def _is_real(mu):
@@ -37,8 +59,8 @@ def orbit_signature(mu: np.ndarray, autonomous: bool) -> dict:
     r = mu.real[real]
     return {"pd_sign": np.sign(np.prod(np.sign(r + 1))) if r.size else 1.0,
             "bp_sign": np.sign(np.prod(np.sign(r - 1))) if r.size else 1.0,
-            "n_unstable": int(np.sum(np.abs(mu) > 1.0)),
-            "n_complex_unstable": int(np.sum((np.abs(mu) > 1.0) & ~real))}
+            "n_unstable": int(np.sum(unstable_multipliers(mu))),
+            "n_complex_unstable": int(np.sum(unstable_multipliers(mu) & ~real))}
 
 
 def detect_orbit(sig_a: dict, sig_b: dict, tp_a: float, tp_b: float) -> list[str]:
@@ -98,16 +120,36 @@ def orbit_test_value(kind: str, mu: np.ndarray, autonomous: bool, tp: float) -> 
 
 
 def hopf_signature(lam: np.ndarray) -> int:
-    """Number of complex eigenvalues with positive real part."""
+    """Number of complex eigenvalues with positive real part (``unstable_eigenvalues``)."""
     lam = np.asarray(lam, complex)
-    return int(np.sum((lam.real > 0) & ~_is_real(lam)))
+    return int(np.sum(unstable_eigenvalues(lam) & ~_is_real(lam)))
 
 
-def hopf_test_value(lam: np.ndarray) -> float:
-    """Real part of the complex eigenvalue nearest the imaginary axis."""
+def hopf_crossing(lam_a: np.ndarray, lam_b: np.ndarray) -> float:
+    """Imaginary part (> 0) of the complex eigenvalue that crossed the imaginary axis
+    between two points: of the upper complex eigenvalues unstable at one end whose
+    nearest eigenvalue at the other end is not, the one nearest the axis (NaN if none)."""
+    best, omega = np.inf, np.nan
+    for one, other in ((lam_b, lam_a), (lam_a, lam_b)):
+        one, other = np.asarray(one, complex), np.asarray(other, complex)
+        up = unstable_eigenvalues(one) & ~_is_real(one) & (one.imag > 0)
+        for lam in one[up]:
+            partner = other[np.argmin(np.abs(other - lam))]
+            if partner.real <= neutral_band(other) and lam.real < best:
+                best, omega = lam.real, float(lam.imag)
+    return omega
+
+
+def hopf_test_value(lam: np.ndarray, omega: float | None = None) -> float:
+    """Real part of the complex eigenvalue nearest ``i omega`` (the crossing one,
+    ``hopf_crossing``), or without ``omega`` of the one nearest the imaginary axis."""
     lam = np.asarray(lam, complex)
-    c = lam[~_is_real(lam)]
-    return float(c.real[np.argmin(np.abs(c.real))]) if c.size else np.nan
+    c = lam[~_is_real(lam) & (lam.imag > 0)]
+    if not c.size:
+        return np.nan
+    if omega is None or not np.isfinite(omega):
+        return float(c.real[np.argmin(np.abs(c.real))])
+    return float(c.real[np.argmin(np.abs(c - 1j * omega))])
 
 
 def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,

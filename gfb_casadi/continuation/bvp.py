@@ -8,16 +8,18 @@ product weights Y by the quadrature weights in tau.
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.interpolate import CubicSpline
+from scipy.sparse.linalg import splu
 
+from . import bifurcation as bif
 from . import floquet
 from .branch import PeriodicOrbit
 from .collocation import Collocation
-from .newton import (LINALG_ERRORS, BorderedSolver, CondensedLU, NewtonResult,
+from .newton import (LINALG_ERRORS, SPLU_OPTS, BorderedSolver, CondensedLU, NewtonResult,
                      SparseLU, chord, newton)
 
 
@@ -67,7 +69,6 @@ class PeriodicGuess:
 # step test alone passed a point whose residual was not small against its terms.
 RELATIVE_RESIDUAL = 1e-8
 
-_LU_CHOICE: dict = {}      # (problem name, n, ntst, ncol, scheme) -> "condensed" | "splu"
 
 
 class PeriodicBVP:
@@ -138,7 +139,7 @@ class PeriodicBVP:
         Y, T, p = self.unpack(z)
         kind = self.linear_solver
         if kind == "auto":
-            kind = self._auto_solver(Y, T, p)
+            kind = self._auto_solver()
         lin = self.coll.linearize(Y, T, p, assemble=(kind == "splu"))
         fac = self._factor_block(kind, lin)
         fac.norm_inf = self.coll.jacobian_norm_bound(lin)
@@ -158,26 +159,18 @@ class PeriodicBVP:
         return CondensedLU(coll.condensation_blocks(lin), coll.idx, self.problem.n,
                            matvec=lambda x: coll.jacobian_vector(lin, x), transposed=True)
 
-    def _auto_solver(self, Y, T, p) -> str:
-        """"condensed" when df/dy has more than 10 % nonzeros; below that the faster of
-        the two, timed once per process, problem name and mesh size (the
-        fill of SuperLU depends on the pattern, not only on the density: a 220-state
-        rotor-gas-film model with 9.5 % nonzeros took 10.4 s with SuperLU and 0.7 s
-        condensed; chains of sparsely coupled modes are the other way round)."""
-        if self.coll.S_rows.size > 0.1 * self.problem.n ** 2:
-            return "condensed"
-        cache = _LU_CHOICE
-        key = (self.problem.name, self.problem.n, self.coll.N, self.coll.m,
-               self.coll.scheme)
-        if key not in cache:
-            times = {}
-            for kind in ("condensed", "splu"):
-                t0 = time.perf_counter()
-                self._factor_block(kind, self.coll.linearize(Y, T, p,
-                                                             assemble=(kind == "splu")))
-                times[kind] = time.perf_counter() - t0
-            cache[key] = min(times, key=times.get)
-        return cache[key]
+    def _auto_solver(self) -> str:
+        """"splu" when a sparse LU of one point's df/dy keeps its factors under 10 %
+        nonzeros, else "condensed" (dense interval blocks). The fill is that of df/dy's
+        pattern with diagonally dominant values (so SuperLU's ordering and no pivoting
+        decide it): it depends on the pattern alone, the same on every machine, run and
+        worker. A 200-state rotor-gas-film model (6.9 % nonzeros, factors 25 %) took
+        8.4 s with SuperLU and 0.26 s condensed; chains of sparsely coupled modes (no
+        fill) are the other way round (n = 200: 0.014 s against 0.37 s)."""
+        if getattr(self, "_auto_kind", None) is None:
+            fill = pattern_fill(self.coll.S_rows, self.coll.S_cols, self.problem.n)
+            self._auto_kind = "splu" if fill <= 0.1 else "condensed"
+        return self._auto_kind
 
     def bordered(self, F: "Factorization", z=None) -> BorderedSolver:
         """BorderedSolver of F with the current phase and arclength rows."""
@@ -269,7 +262,7 @@ class PeriodicBVP:
             k = floquet.trivial_index(mu)
             triv_err = float(abs(mu[k] - 1.0))
             nontrivial = np.delete(mu, k)
-        stable = bool(np.all(np.abs(nontrivial) < 1.0))
+        stable = not bool(np.any(bif.unstable_multipliers(nontrivial)))
         stiff = lin["stiffness"]
         risk = False
         if self.coll.scheme == "gauss" and stiff > 10.0:
@@ -361,3 +354,17 @@ def solve_periodic(problem, guess, params=None, period=None, ntst=40, ncol=4,
     if direction is not None and orbit.success and F is not None:
         orbit.tangent = bvp.tangent(bvp.bordered(F, res.z), bvp.arc[1])
     return orbit
+
+
+def pattern_fill(rows, cols, n: int) -> float:
+    """Nonzeros of the sparse LU factors of an (n, n) pattern (``rows``, ``cols``: its
+    nonzeros), as a fraction of n^2. Values: 1 off the diagonal, the row count + 1 on
+    it (diagonally dominant, so no pivoting), ordered as SuperLU orders the collocation
+    matrix (``newton.SPLU_OPTS``)."""
+    if len(rows) > 0.1 * n * n:
+        return 1.0                                  # dense enough already
+    a = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    a.data[:] = 1.0
+    a = sp.csc_matrix(a + sp.diags(np.asarray(a.sum(axis=1)).ravel() + 1.0))
+    lu = splu(a, permc_spec=SPLU_OPTS["permc_spec"], diag_pivot_thresh=0.0)
+    return (lu.L.nnz + lu.U.nnz - n) / n ** 2

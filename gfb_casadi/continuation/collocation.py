@@ -25,17 +25,46 @@ from numpy.polynomial import legendre
 
 
 def collocation_points(ncol: int, scheme: str) -> np.ndarray:
-    """(ncol,) collocation points in (0, 1]: Gauss-Legendre roots or Radau IIA points."""
+    """(ncol,) collocation points in (0, 1]: Gauss-Legendre roots or Radau IIA points
+    (the latter end exactly at 1). Started from numpy's and scipy's quadrature nodes and
+    polished by Newton's method in extended precision, so that they are correctly
+    rounded (not off by the eigenvalue solver's rounding, which varies with the BLAS)."""
     if not 1 <= ncol <= 7:
         raise ValueError(f"ncol must be in 1..7, got {ncol}")
     if scheme == "gauss":
-        return (legendre.legroots([0] * ncol + [1]) + 1) / 2
+        x = _polish(legendre.leggauss(ncol)[0], lambda t: _legendre(ncol, t))
+        return ((x + 1) / 2).astype(float)
     if scheme == "radau":
-        # Radau IIA: zeros of P_ncol(x) - P_{ncol-1}(x) on [-1, 1], mapped; includes 1
-        c = np.zeros(ncol + 1)
-        c[ncol], c[ncol - 1] = 1.0, -1.0
-        return np.sort((np.real(legendre.legroots(c)) + 1) / 2)
+        # Radau IIA: zeros of P_ncol(x) - P_{ncol-1}(x) on [-1, 1]: x = 1 and the zeros
+        # of the Jacobi polynomial P^(1,0)_{ncol-1}
+        from scipy.special import roots_jacobi
+
+        def f(t):
+            a, da = _legendre(ncol, t)
+            b, db = _legendre(ncol - 1, t)
+            return a - b, da - db
+        inner = _polish(roots_jacobi(ncol - 1, 1.0, 0.0)[0], f) if ncol > 1 else np.zeros(0)
+        return np.r_[np.sort(((inner + 1) / 2).astype(float)), 1.0]
     raise ValueError(f"scheme must be 'gauss' or 'radau', got {scheme!r}")
+
+
+def _legendre(n: int, x):
+    """(P_n(x), P_n'(x)) by the three-term recurrence, for |x| < 1."""
+    p0, p1 = np.ones_like(x), x
+    if n == 0:
+        return p0, np.zeros_like(x)
+    for k in range(2, n + 1):
+        p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
+    return p1, n * (x * p1 - p0) / (x * x - 1)
+
+
+def _polish(x0, f, steps: int = 4) -> np.ndarray:
+    """Newton's method on f(x) -> (value, derivative) from x0, in np.longdouble."""
+    x = np.asarray(x0, dtype=np.longdouble)
+    for _ in range(steps):
+        v, d = f(x)
+        x = x - v / d
+    return x
 
 
 def lagrange_matrices(nodes: np.ndarray, points: np.ndarray):

@@ -150,19 +150,21 @@ def continue_equilibrium(problem, y0, params, free, ds=0.01, max_steps=100, boun
     t *= np.sign(ds) * np.sign(t[-1] if t[-1] != 0 else 1.0)
     ds = abs(ds)
 
-    def add(z, kind=None):
+    def add(z, kind=None, omega=np.nan):
         y, p = sysm.split(z)
         lam, vec = sysm.eig(z)
         br.parameter = np.append(br.parameter, p[fi])
         br.state = np.vstack([br.state, y])
         br.params = np.vstack([br.params, p])
         br.eigenvalues = np.vstack([br.eigenvalues, lam])
-        br.stable = np.append(br.stable, bool(np.all(lam.real < 0)))
+        br.stable = np.append(br.stable, not bool(np.any(bif.unstable_eigenvalues(lam))))
         k = len(br.parameter) - 1
         if kind is not None:
             br.special_points.append(SpecialPoint(kind, k, float(p[fi]), np.nan, lam))
             if kind == "hopf":
-                c = np.argmin(np.abs(lam.real) + 1e6 * (lam.imag <= 0))
+                upper = np.flatnonzero(lam.imag > 0)
+                c = upper[np.argmin(np.abs(lam[upper] - 1j * omega))] if np.isfinite(
+                    omega) else upper[np.argmin(np.abs(lam[upper].real))]
                 v = vec[:, c]
                 br.hopf[k] = (float(lam[c].imag), v / np.linalg.norm(v))
             if progress:
@@ -182,13 +184,14 @@ def continue_equilibrium(problem, y0, params, free, ds=0.01, max_steps=100, boun
             continue
         t_new = sysm.tangent(zc, t)
         lam_b, _ = sysm.eig(zc)
-        missed = []
+        missed, omega = [], np.nan
         if locate:
             found = []
             if t[-1] * t_new[-1] < 0:
                 found.append(("fold", lambda zz, tt, lam: tt[-1]))
             if bif.hopf_signature(lam_a) != bif.hopf_signature(lam_b):
-                found.append(("hopf", lambda zz, tt, lam: bif.hopf_test_value(lam)))
+                omega = bif.hopf_crossing(lam_a, lam_b)
+                found.append(("hopf", lambda zz, tt, lam, w=omega: bif.hopf_test_value(lam, w)))
             for kind, val in found:
                 def value_at(s, z=z, t=t, val=val):
                     zs, good, _ = sysm.correct(z + s * t, t, lambda x: t @ (x - z) - s, tol)
@@ -199,10 +202,10 @@ def continue_equilibrium(problem, y0, params, free, ds=0.01, max_steps=100, boun
                 best = bif.secant_locate(value_at, ds, val(z, t, lam_a),
                                          val(zc, t_new, lam_b), tol=1e-10)
                 if best is not None:
-                    add(best[1], kind)
+                    add(best[1], kind, omega)
                 else:                   # detected, not located: recorded at the point
                     missed.append(kind)
-        lam_a = add(zc, missed[0] if missed else None)
+        lam_a = add(zc, missed[0] if missed else None, omega)
         for kind in missed[1:]:
             br.special_points.append(SpecialPoint(kind, len(br.parameter) - 1,
                                                   float(zc[-1]), np.nan, lam_a))

@@ -226,12 +226,19 @@ def roots_to_multipliers(z: np.ndarray, L: int, n: int) -> np.ndarray:
 
 
 def _sort(mu: np.ndarray) -> np.ndarray:
-    """Multipliers by modulus, descending; of equal moduli (a complex pair) the one with
-    the positive imaginary part first; imaginary parts below 1e-12 relative dropped."""
+    """Multipliers by modulus, descending; of moduli equal to 1e-12 relative (a complex
+    pair, or a repeated multiplier whose copies rounding makes differ in the last bits)
+    by imaginary part, then real part, descending; imaginary parts below 1e-12 relative
+    dropped."""
     mu = np.asarray(mu, complex)
     small = np.abs(mu.imag) <= 1e-12 * np.maximum(np.abs(mu), 1e-300)
     mu = np.where(small, mu.real + 0j, mu)
-    return mu[np.lexsort((-mu.real, -mu.imag, -np.abs(mu)))]
+    mod = np.abs(mu)
+    by_mod = np.argsort(-mod, kind="stable")
+    gap = np.diff(mod[by_mod]) < -1e-12 * np.maximum(mod[by_mod][:-1], 1e-300)
+    group = np.empty(mu.size, dtype=int)
+    group[by_mod] = np.concatenate([[0], np.cumsum(gap)]) if mu.size else []
+    return mu[np.lexsort((-mu.real, -mu.imag, group))]
 
 
 def trivial_index(mu: np.ndarray) -> int:

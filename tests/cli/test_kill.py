@@ -2,7 +2,8 @@
 and ``--jobs 2``: every file it leaves opens and verifies, the previous result is
 untouched, the finished branch jobs are kept (and shown in the partial file), no worker
 outlives it, and ``--resume`` completes to the uninterrupted run's results, bit for bit
-(``--jobs 1`` and ``--jobs 2`` give the same file)."""
+(``--jobs 1`` and ``--jobs 2`` give the same file). The same, at fewer instants, with the
+branch jobs on a Dask cluster (``--scheduler``)."""
 import os
 import shutil
 import signal
@@ -110,64 +111,103 @@ def reference(tmp_path_factory):
     return root, durations
 
 
+def kill_then_resume(root, out, run_args, trigger, at, delay):
+    """Start ``gfb run`` with ``run_args`` into ``out`` (holding a copy of the reference
+    result), SIGKILL it at the instant (``time``: ``at`` s after the start; ``record``:
+    ``delay`` s after the ``at``-th branch job's record appeared), check what it left and
+    resume it. Returns None if the run ended first, else whether job records were kept."""
+    case, ref = root / "killme.yaml", root / "ref1" / "killme.h5"
+    out.mkdir()
+    shutil.copy(ref, out / "killme.h5")                   # a previous, complete result
+    before = (out / "killme.h5").read_bytes()
+    args = ["run", str(case), "--out", str(out), "--quiet", "--no-plots", *run_args]
+    proc = gfb(*args)
+    if trigger == "time":
+        time.sleep(at)
+    else:
+        records = out / ".killme.run"
+        while proc.poll() is None and len(list(records.glob("*.jobs/*.h5"))) < at:
+            time.sleep(0.002)
+        time.sleep(delay)
+    if proc.poll() is not None:                           # it ended first: not a kill
+        shutil.rmtree(out)
+        return None
+    os.kill(proc.pid, signal.SIGKILL)                     # the parent only
+    proc.wait(timeout=30)
+    deadline = time.time() + 10
+    while group_members(proc.pid) and time.time() < deadline:
+        time.sleep(0.1)
+    orphans = group_members(proc.pid)
+    if orphans:
+        os.killpg(proc.pid, signal.SIGKILL)
+    assert not orphans, f"killed ({trigger} {at}): processes {orphans} outlived gfb"
+    # the previous result is untouched, unless the run had just replaced it by its own,
+    # complete one; every file left opens and verifies
+    if (out / "killme.h5").read_bytes() != before:
+        same_results(ref, out / "killme.h5")
+    for path in out.rglob("*.h5"):
+        with h5py.File(path, "r") as f:
+            results.verify(f)
+    jobs_kept = sorted(p.stem for p in (out / ".killme.run").glob("*.jobs/*.h5"))
+    if (out / "killme.partial.h5").exists():
+        with h5py.File(out / "killme.partial.h5", "r") as f:
+            in_partial = sorted(f["cont/jobs"]) if "cont/jobs" in f else []
+        assert in_partial == jobs_kept or len(in_partial) == len(jobs_kept) - 1
+    resumed = gfb(*args, "--resume")
+    assert resumed.wait(timeout=300) == 0, resumed.stderr.read().decode()
+    same_results(ref, out / "killme.h5")
+    assert not (out / ".killme.run").exists() and not (out / "killme.partial.h5").exists()
+    shutil.rmtree(out)
+    return bool(jobs_kept)
+
+
+def instants(rng, n, duration):
+    """Half the instants at random times of a run of ``duration`` s, half a random delay
+    after the j-th branch job's record appeared (so that some kills land inside the
+    sweep on any machine, however fast or loaded)."""
+    half = n // 2
+    out = [("time", at, 0.0) for at in np.sort(rng.uniform(0.2, 0.95, half)) * duration]
+    out += [("record", int(j), float(d)) for j, d in
+            zip(rng.integers(1, N_JOBS, n - half), rng.uniform(0.0, 0.05, n - half))]
+    return out
+
+
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_sigkill_at_random_instants_then_resume(reference, jobs):
     root, durations = reference
-    case, ref = root / "killme.yaml", root / "ref1" / "killme.h5"
-    rng = np.random.default_rng(int(jobs))
-    killed_with_records = kills = 0
-    # half the instants at random times of the run, half a random delay after the j-th
-    # branch job's record appeared (so that some kills land inside the sweep on any
-    # machine, however fast or loaded)
-    half = INSTANTS // 2
-    instants = [("time", at, 0.0) for at in
-                np.sort(rng.uniform(0.2, 0.95, half)) * durations[jobs]]
-    instants += [("record", int(j), float(d)) for j, d in
-                 zip(rng.integers(1, N_JOBS, INSTANTS - half),
-                     rng.uniform(0.0, 0.05, INSTANTS - half))]
-    for k, (trigger, at, delay) in enumerate(instants):
-        out = root / f"run{jobs}_{k}"
-        out.mkdir()
-        shutil.copy(ref, out / "killme.h5")               # a previous, complete result
-        before = (out / "killme.h5").read_bytes()
-        proc = gfb("run", str(case), "--out", str(out), "--quiet", "--no-plots",
-                   "--jobs", jobs)
-        if trigger == "time":
-            time.sleep(at)
-        else:
-            records = out / ".killme.run"
-            while proc.poll() is None and len(list(records.glob("*.jobs/*.h5"))) < at:
-                time.sleep(0.002)
-            time.sleep(delay)
-        if proc.poll() is not None:                       # it ended first: not a kill
-            continue
-        os.kill(proc.pid, signal.SIGKILL)                 # the parent only
-        proc.wait(timeout=30)
-        kills += 1
-        deadline = time.time() + 10
-        while group_members(proc.pid) and time.time() < deadline:
-            time.sleep(0.1)
-        orphans = group_members(proc.pid)
-        if orphans:
-            os.killpg(proc.pid, signal.SIGKILL)
-        assert not orphans, f"killed ({trigger} {at}): processes {orphans} outlived gfb"
-        # the previous result is untouched, unless the run had just replaced it by its
-        # own, complete one; every file left opens and verifies
-        if (out / "killme.h5").read_bytes() != before:
-            same_results(ref, out / "killme.h5")
-        for path in out.rglob("*.h5"):
-            with h5py.File(path, "r") as f:
-                results.verify(f)
-        jobs_kept = sorted(p.stem for p in (out / ".killme.run").glob("*.jobs/*.h5"))
-        if (out / "killme.partial.h5").exists():
-            with h5py.File(out / "killme.partial.h5", "r") as f:
-                in_partial = sorted(f["cont/jobs"]) if "cont/jobs" in f else []
-            assert in_partial == jobs_kept or len(in_partial) == len(jobs_kept) - 1
-        killed_with_records += bool(jobs_kept)
-        resumed = gfb("run", str(case), "--out", str(out), "--quiet", "--no-plots",
-                      "--jobs", jobs, "--resume")
-        assert resumed.wait(timeout=300) == 0, resumed.stderr.read().decode()
-        same_results(ref, out / "killme.h5")
-        assert not (out / ".killme.run").exists() and not (out / "killme.partial.h5").exists()
-        shutil.rmtree(out)
-    assert kills >= INSTANTS - 2 and killed_with_records >= INSTANTS - half - 1
+    outcomes = [kill_then_resume(root, root / f"run{jobs}_{k}", ["--jobs", jobs], *when)
+                for k, when in enumerate(instants(np.random.default_rng(int(jobs)),
+                                                  INSTANTS, durations[jobs]))]
+    kills = [o for o in outcomes if o is not None]
+    assert len(kills) >= INSTANTS - 2 and sum(kills) >= INSTANTS // 2 - 1
+
+
+def test_sigkill_with_a_dask_scheduler_then_resume(reference):
+    """The same with the branch jobs on a Dask cluster (``--scheduler``); the cluster's
+    workers are not gfb's and outlive it by design, the records are the parent's."""
+    root, durations = reference
+    cluster = subprocess.Popen(
+        [sys.executable, "-c", CLUSTER], stdout=subprocess.PIPE, text=True,
+        start_new_session=True)
+    try:
+        address = cluster.stdout.readline().strip()
+        assert address.startswith("tcp://"), address
+        args = ["--scheduler", address]
+        outcomes = [kill_then_resume(root, root / f"dask_{k}", args, *when)
+                    for k, when in enumerate(instants(np.random.default_rng(3), 4,
+                                                      durations["2"]))]
+    finally:
+        os.killpg(cluster.pid, signal.SIGKILL)
+        cluster.wait(timeout=30)
+    kills = [o for o in outcomes if o is not None]
+    assert len(kills) >= 3 and sum(kills) >= 1
+
+
+CLUSTER = """
+import time, distributed
+with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                              dashboard_address=None) as c:
+    print(c.scheduler_address, flush=True)
+    while True:
+        time.sleep(1)
+"""

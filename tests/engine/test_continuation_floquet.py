@@ -108,7 +108,10 @@ def test_periodic_product_eigenvalues_against_construction():
     lifted = floquet.lifted_eigenvalues(floquet.group_products(gam, 5))
     for mu in exact:
         assert np.min(np.abs(lifted - mu)) / abs(mu) < 1e-10
-    assert np.all(np.diff(np.abs(mult.values)) <= 0)          # sorted, descending
+    # sorted by modulus, descending; equal moduli (here 0.9^N three times) to 1e-12
+    # are ordered by imaginary part, so their moduli may rise by rounding
+    mod = np.abs(mult.values)
+    assert np.all(np.diff(mod) <= 1e-12 * mod[:-1])
 
 
 @pytest.mark.parametrize("mixed", [False, True])

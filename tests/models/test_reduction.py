@@ -72,7 +72,7 @@ def test_component_modes_more_accurate_than_guyan(rotor):
 def test_reduced_matrices_keep_structure(rotor):
     red = reduction.reduce(rotor, "component_modes", [2, 14], n_modes=6)
     assert red.M.shape == (8 + 6, 8 + 6) and red.T.shape == (rotor.ndof, 14)
-    np.testing.assert_allclose(red.G, -red.G.T, atol=1e-15)
+    np.testing.assert_allclose(red.G, -red.G.T, atol=0)
     np.testing.assert_allclose(red.M, red.M.T, atol=0)
     np.testing.assert_allclose(red.C, 1e-6 * red.K, rtol=1e-9, atol=1e-9 * np.abs(red.C).max())
     # master rows of T are the identity: master coordinates are physical DOFs

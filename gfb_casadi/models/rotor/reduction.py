@@ -58,8 +58,9 @@ def _split(model, master_dofs) -> tuple[np.ndarray, np.ndarray]:
 def _project(model, t: np.ndarray, masters: np.ndarray, n_modes: int, method: str) -> ReducedModel:
     def proj(a):
         return t.T @ a @ t
-    m, k, c = proj(model.M), proj(model.K), proj(model.C)
-    return ReducedModel((m + m.T) / 2, (k + k.T) / 2, proj(model.G), (c + c.T) / 2, t,
+    m, k, c, g = proj(model.M), proj(model.K), proj(model.C), proj(model.G)
+    # symmetric (skew for G) to the last bit, whatever the BLAS kernel's rounding
+    return ReducedModel((m + m.T) / 2, (k + k.T) / 2, (g - g.T) / 2, (c + c.T) / 2, t,
                         masters, n_modes, np.asarray(model.node_positions), method)
 
 
