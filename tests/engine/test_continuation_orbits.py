@@ -199,3 +199,26 @@ def test_gauss_and_radau_stability_functions():
             num, den = pade(taylor[:nn + nd + 1], nd, nn)
             z = -3.7
             assert abs(Basis(m, scheme).stability_function(z) - num(z) / den(z)) < 1e-12
+
+
+def test_an_orbit_whose_residual_is_not_small_against_its_terms_is_refused():
+    """Newton's step test can pass a point that is not a solution (seen: residual 0.052
+    with tolerance 1e-9 on a continuation with delta 1e6). The orbit is accepted only if
+    the collocation residual is below RELATIVE_RESIDUAL of the terms that cancel in it:
+    the converged orbit passes, the same orbit moved by 1e-5 does not, whatever Newton
+    reported."""
+    from gfb_casadi.continuation.bvp import RELATIVE_RESIDUAL
+    from gfb_casadi.continuation.newton import NewtonResult
+    prob = hopf_normal_form(name="residual_check")
+    guess, T = hopf_orbit(prob, 0.3, 1.7)
+    orbit = solve_periodic(prob, guess, {"mu": 0.3, "omega": 1.7}, period=T, ntst=10,
+                           ncol=4)
+    assert orbit.success
+    bvp = PeriodicBVP(prob, [0.3, 1.7], 10, 4)
+    bvp.set_phase_reference(orbit.z)
+    said_ok = NewtonResult(True, 0, "converged", orbit.z, 3, 0.0)
+    assert bvp.orbit(orbit.z, said_ok).success
+    moved = orbit.z * (1 + 1e-5 * np.cos(np.arange(orbit.z.size)))
+    refused = bvp.orbit(moved, NewtonResult(True, 0, "converged", moved, 3, 0.0))
+    assert not refused.success and "relative to the equations' terms" in refused.message
+    assert f"above {RELATIVE_RESIDUAL:g}" in refused.message
