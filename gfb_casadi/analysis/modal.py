@@ -1,8 +1,8 @@
 """Linear harmonic analysis of a rotor on linear bearings (thesis 3.1).
 
 Pure computation on numpy arrays: state-space eigenvalues and mode shapes with whirl
-direction, Campbell diagrams with critical speeds and the threshold speed of
-instability, synchronous unbalance response, and the ISO 1940 unbalance.
+direction, synchronous unbalance response, and the ISO 1940 unbalance (the Campbell
+diagram, which follows these modes over speed, is :mod:`.campbell`).
 
 Models: a ``RotorModel`` or a ``ReducedModel`` (anything with M, K, G, C and, when
 reduced, T: q_full = T q_r). Mode shapes and responses are returned in the *full*
@@ -183,98 +183,6 @@ def eigen(model, bearings: Sequence[BearingCoefficients], speed: float,
         forward_fraction=ff,
         shapes=shapes, overdamped=np.concatenate([np.sort(lam[real].real)[::-1],
                                                   np.sort_complex(lam[critical])[::-1]]))
-
-
-# --------------------------------------------------------------------------- Campbell
-
-
-@dataclass(frozen=True)
-class CampbellResult:
-    """Campbell diagram. speeds (n_speed,) [rad/s]; damped_frequency, log_decrement,
-    damping_ratio, forward_fraction (n_speed, n_mode), NaN where fewer modes were found;
-    forward (n_speed, n_mode) bool; critical_speeds (n_crit,) [rad/s], ascending, where the
-    frequency of a forward or planar mode crosses the synchronous line omega = Omega (linear
-    interpolation between speeds); threshold_speed [rad/s] or None: the first speed at
-    which the smallest log decrement over the modes crosses zero from positive to
-    negative (interpolated; below -neutral_tol); unstable_from_start: True if already
-    unstable at speeds[0].
-    """
-    speeds: np.ndarray
-    damped_frequency: np.ndarray
-    log_decrement: np.ndarray
-    damping_ratio: np.ndarray
-    forward: np.ndarray
-    forward_fraction: np.ndarray
-    critical_speeds: np.ndarray
-    threshold_speed: float | None
-    unstable_from_start: bool
-
-
-def _zero_crossings(x: np.ndarray, f: np.ndarray, direction: int = 0) -> list[float]:
-    """Linear-interpolated zeros of samples f(x) (NaNs skipped); direction +1 only
-    upward crossings, -1 only downward, 0 both."""
-    out = []
-    for i in range(len(x) - 1):
-        a, b = f[i], f[i + 1]
-        if not (np.isfinite(a) and np.isfinite(b)) or a == b:
-            continue
-        if (a < 0 <= b and direction >= 0) or (a > 0 >= b and direction <= 0):
-            out.append(float(x[i] + (x[i + 1] - x[i]) * a / (a - b)))
-    return out
-
-
-def critical_speeds(speeds: np.ndarray, damped_frequency: np.ndarray,
-                    forward: np.ndarray) -> np.ndarray:
-    """Speeds [rad/s] where a forward-whirl frequency crosses omega = Omega.
-
-    The forward modes at each speed are ranked by frequency and the j-th forward
-    frequency is followed across speeds (robust to forward/backward crossings).
-    speeds (n_speed,), damped_frequency and forward (n_speed, n_mode)."""
-    n_speed, n_mode = damped_frequency.shape
-    ranked = np.full((n_speed, n_mode), np.nan)
-    for i in range(n_speed):
-        w = np.sort(damped_frequency[i][forward[i] & np.isfinite(damped_frequency[i])])
-        ranked[i, :len(w)] = w
-    out = []
-    for j in range(n_mode):
-        out += _zero_crossings(speeds, ranked[:, j] - speeds, direction=-1)
-    return np.array(sorted(out))
-
-
-def campbell(model, bearings: Sequence[BearingCoefficients], speeds: Sequence[float],
-             n_modes: int, neutral_tol: float = NEUTRAL_TOL) -> CampbellResult:
-    """Eigen-analysis over ``speeds`` [rad/s] (ascending), ``n_modes`` modes each.
-
-    A mode counts as unstable when its log decrement is below ``-neutral_tol`` (so that
-    the round-off of undamped modes, ~1e-9, is not taken for instability)."""
-    speeds = np.asarray(speeds, dtype=float)
-    shape = (len(speeds), n_modes)
-    wd, dec, zeta, ff = (np.full(shape, np.nan) for _ in range(4))
-    fwd = np.zeros(shape, dtype=bool)
-    for i, s in enumerate(speeds):
-        r = eigen(model, bearings, s, n_modes)
-        n = len(r.damped_frequency)
-        wd[i, :n], dec[i, :n], zeta[i, :n] = r.damped_frequency, r.log_decrement, r.damping_ratio
-        ff[i, :n], fwd[i, :n] = r.forward_fraction, r.forward
-    threshold = threshold_speed(speeds, dec, neutral_tol)
-    crit = critical_speeds(speeds, wd, ff >= 0.5 - WHIRL_TOL)
-    return CampbellResult(speeds, wd, dec, zeta, fwd, ff, crit,
-                          None if np.isnan(threshold) else threshold,
-                          bool(_least(dec, neutral_tol)[0] < 0))
-
-
-def _least(log_decrement, neutral_tol):
-    """(n_speed,) smallest log decrement over the modes (+inf where none) + neutral_tol."""
-    finite = np.where(np.isfinite(log_decrement), log_decrement, np.inf)
-    return np.min(finite, axis=1) + neutral_tol
-
-
-def threshold_speed(speeds, log_decrement, neutral_tol: float = NEUTRAL_TOL) -> float:
-    """First speed (rad/s) where the smallest log decrement (n_speed, n_mode) crosses
-    ``-neutral_tol`` downwards, interpolated linearly; NaN if it does not in the range."""
-    down = _zero_crossings(np.asarray(speeds, float), _least(log_decrement, neutral_tol),
-                           direction=-1)
-    return down[0] if down else float("nan")
 
 
 # --------------------------------------------------------------------------- unbalance

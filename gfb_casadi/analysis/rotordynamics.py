@@ -6,11 +6,13 @@ speeds, reports progress and writes the result layout (README "Result files"):
 
 modal / campbell: ``speed`` (n_speed) rad/s, ``mode`` (n_mode), ``eigenvalues``
 (n_speed, n_mode) complex 1/s, ``damped_frequency`` rad/s, ``log_decrement``,
-``damping_ratio``, ``whirl`` (+1 forward, -1 backward, 0 no mode found),
-``forward_fraction``; modal adds ``mode_shape`` (n_speed, n_mode, n_node, 2) complex
-(x, y; max |x|,|y| = 1) over ``node_position``, and ``reduction/`` (reduced vs full
-frequencies) when the rotor has a reduction block; campbell adds ``critical_speeds``
-and ``threshold_speed``. Modes are sorted by damped frequency; missing ones are NaN.
+``damping_ratio``, ``whirl`` (+1 forward, -1 backward, 0 planar or no mode),
+``forward_fraction``; modal sorts the modes by damped frequency at each speed and adds
+``mode_shape`` (n_speed, n_mode, n_node, 2) complex (x, y; max |x|,|y| = 1) over
+``node_position``, and ``reduction/`` (reduced vs full frequencies) when the rotor has a
+reduction block; campbell follows each mode by its shape (columns are modes, not
+ranks) and adds ``mac``, ``critical_speeds``, ``critical_mode`` and
+``threshold_speed``. Missing modes are NaN.
 unbalance: ``response`` (n_speed, n_output, 2) complex m, ``amplitude``, ``phase``,
 ``major_axis`` at ``output_node``.
 """
@@ -18,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from gfb_casadi.analysis import modal
-from gfb_casadi.analysis.modal import NEUTRAL_TOL, OVERDAMPED_RATIO as OVERDAMPED
+from gfb_casadi.analysis import campbell, modal
+from gfb_casadi.analysis.modal import OVERDAMPED_RATIO as OVERDAMPED
 from gfb_casadi.conventions import N_DOF_NODE
 from gfb_casadi.io.results import write_dataset
 
@@ -51,10 +53,10 @@ def _modes_at(ctx, spec, speeds, bearings, model):
     return out, shapes
 
 
-def _write_modes(group, speeds, out, n_mode):
+def _write_modes(group, speeds, out, n_mode,
+                 mode_doc="mode number, by ascending damped natural frequency"):
     write_dataset(group, "speed", speeds, "rad/s", "rotor speed", dims=["speed"])
-    write_dataset(group, "mode", np.arange(1, n_mode + 1), "1",
-                  "mode number, by ascending damped natural frequency", dims=["mode"])
+    write_dataset(group, "mode", np.arange(1, n_mode + 1), "1", mode_doc, dims=["mode"])
     d = ["speed", "mode"]
     write_dataset(group, "eigenvalues", out["eigenvalues"], "1/s",
                   "eigenvalue sigma + i omega_d (the one of each pair with omega_d > 0)", d)
@@ -69,9 +71,10 @@ def _write_modes(group, speeds, out, n_mode):
                   "0 planar (no whirl) or no mode", d)
     write_dataset(group, "forward_fraction", out["forward_fraction"], "1",
                   "share of forward circles in the mode's orbits (> 0.5: forward)", d)
-    write_dataset(group, "n_overdamped", out["n_overdamped"], "1",
-                  f"modes left out as overdamped (damping ratio >= {OVERDAMPED} or a real "
-                  "eigenvalue)", dims=["speed"])
+    if "n_overdamped" in out:
+        write_dataset(group, "n_overdamped", out["n_overdamped"], "1",
+                      f"modes left out as overdamped (damping ratio >= {OVERDAMPED} or a "
+                      "real eigenvalue)", dims=["speed"])
 
 
 def _speeds_of(spec):
@@ -140,23 +143,37 @@ def _write_reduction_error(ctx, spec, sub, model, reduced, speeds, bearings):
 
 
 def run_campbell(ctx, spec, group) -> bool:
-    """Damped natural frequencies vs speed, critical speeds and the threshold speed."""
-    _, speeds, _, out, _ = _modes(ctx, spec, group)
-    crit = modal.critical_speeds(speeds, out["damped_frequency"], out["whirl"] >= 0)
-    write_dataset(group, "critical_speeds", np.asarray(crit, dtype=float), "rad/s",
-                  "speeds where the frequency of a forward or planar mode crosses the "
-                  "synchronous line",
-                  dims=["critical_speeds"])
-    threshold = modal.threshold_speed(speeds, out["log_decrement"])
-    write_dataset(group, "threshold_speed", threshold, "rad/s",
-                  "lowest speed where a mode's log decrement turns negative "
-                  "(NaN: stable over the range)")
-    least = np.nanmin(out["log_decrement"][0]) if np.isfinite(out["log_decrement"][0]).any() \
-        else np.nan
-    group.attrs["unstable_from_start"] = bool(least < -NEUTRAL_TOL)
-    ctx.log(f"{spec.name}: critical speeds {np.round(crit, 1).tolist()} rad/s, threshold "
-            f"{'none in range' if np.isnan(threshold) else f'{threshold:.4g} rad/s'}")
-    return bool(np.isfinite(out["damped_frequency"][:, 0]).all())
+    """Damped natural frequencies vs speed, each column one mode followed by its shape
+    (:mod:`.campbell`), critical speeds and the threshold speed."""
+    model = ctx.rotor()
+    speeds = _speeds_of(spec)
+    bearings = ctx.bearing_coefficients(speeds)
+    c = campbell.campbell(model, bearings, speeds, spec.modes,
+                          progress=lambda k, n: ctx.progress(spec.name, k, n,
+                                                             f"{speeds[k - 1]:.4g} rad/s"))
+    out = {"eigenvalues": c.eigenvalues, "damped_frequency": c.damped_frequency,
+           "log_decrement": c.log_decrement, "damping_ratio": c.damping_ratio,
+           "whirl": c.whirl, "forward_fraction": c.forward_fraction}
+    _write_modes(group, speeds, out, spec.modes,
+                 "mode number: rank by damped frequency at the first speed, each column "
+                 "followed by its shape (MAC) over speed")
+    write_dataset(group, "mac", c.mac, "1", "modal assurance criterion of each mode's "
+                  "match from the previous speed (worst over the refined sub-steps; 1 at "
+                  "the first speed, NaN once the mode is lost)", ["speed", "mode"])
+    write_dataset(group, "critical_speeds", c.critical_speeds, "rad/s",
+                  "speeds where the damped frequency of a forward or planar mode equals "
+                  "the speed (root of omega_d - Omega on the followed mode)",
+                  dims=["critical_speed"])
+    write_dataset(group, "critical_mode", c.critical_modes + 1, "1",
+                  "the mode (column, from 1) of each critical speed", dims=["critical_speed"])
+    write_dataset(group, "threshold_speed", c.threshold_speed, "rad/s",
+                  "lowest speed where a mode's log decrement turns negative, by root "
+                  "finding on the followed mode (NaN: stable over the range)")
+    group.attrs["unstable_from_start"] = bool(c.unstable_from_start)
+    thr = c.threshold_speed
+    ctx.log(f"{spec.name}: critical speeds {np.round(c.critical_speeds, 1).tolist()} rad/s, "
+            f"threshold {'none in range' if np.isnan(thr) else f'{thr:.4g} rad/s'}")
+    return bool(np.isfinite(c.damped_frequency[:, 0]).all())
 
 
 def run_unbalance(ctx, spec, group) -> bool:

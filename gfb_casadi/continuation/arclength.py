@@ -229,9 +229,9 @@ def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
     writer = None
     if path is not None:
         writer = BranchWriter(path, attrs, n_time, n, z.size, problem.state_names,
-                              problem.param_names)
+                              problem.param_names, param_units=problem.param_units)
     branch = empty_branch(free, problem.state_names, problem.param_names, attrs,
-                          n_time, n, z.size)
+                          n_time, n, z.size, problem.param_units)
     cont = _Continuation(problem, bvp, z, t, ds, st, bounds, writer, branch, progress)
     cont.F, F0 = F0, None           # only cont holds it: its arrays are large
     cont.record(orbit, t, 0.0)
@@ -302,6 +302,7 @@ class _Reopened(BranchWriter):
 
     def __init__(self, fh, group):
         self.file, self.group = fh, group
+        self.autonomous = bool(group.attrs.get("autonomous", False))
         self.index = int(group.name.rsplit("/", 1)[-1])
         group.attrs["status"] = "running"
         self.flush()

@@ -6,11 +6,19 @@ The layout (docs/results.md): a branch group ``/<analysis>/branches/<k>/`` holds
 ``amplitude_max``/``amplitude_min`` (n_point, n_output: the states),
 ``orbits/state`` (n_point, n_time, n_state; chunked by point), ``orbits/tau``
 (n_point, n_time), plus ``params`` (n_point, n_p: all parameters),
-``trivial_multiplier_error`` (n_point,), ``arclength`` and ``tangent``
-(n_point, n_unknown) for resuming, ``state_names``, ``param_names`` and the
-``special_points`` table. Points are appended and the file flushed after each one, so a
-run killed even by SIGKILL leaves every finished point readable. Attributes record the
-settings, ``status`` ("running", "finished") and ``stop_reason``.
+``trivial_multiplier_error`` (n_point,), ``max_multiplier_modulus`` (n_point,),
+``arclength`` and ``tangent`` (n_point, n_unknown) for resuming, ``state_names``,
+``param_names``, ``param_units`` and the ``special_points`` table. Points are appended
+and the file flushed after each one, so a run killed even by SIGKILL leaves every
+finished point readable. Attributes record the settings, ``status`` ("running",
+"finished") and ``stop_reason``.
+
+For h5 viewers (:mod:`gfb_casadi.nexus`): every axis is labelled (``parameter`` along the
+points, ``multiplier``, ``state``, ``param``, ``time``, ``unknown``); ``parameter`` is the
+dimension scale of the point axes and the name lists those of the ``state`` and
+``param`` axes (attached by the writer, or by ``nexus.attach_scales`` in the file a branch
+is copied to); the NXdata subgroup ``stability`` plots ``max_multiplier_modulus`` against
+``parameter`` and is the branch's ``default``.
 """
 from __future__ import annotations
 
@@ -19,6 +27,9 @@ from dataclasses import dataclass, field
 
 import h5py
 import numpy as np
+
+from .. import nexus
+from .floquet import trivial_index
 
 KINDS = ("fold", "period-doubling", "neimark-sacker", "branch-point", "hopf")
 
@@ -95,6 +106,7 @@ class Branch:
     status: str = "running"
     stop_reason: str = ""
     trivial_multiplier_error: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    param_units: list = field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -106,29 +118,52 @@ class Branch:
 
     amplitude_max = PeriodicOrbit.amplitude_max          # (n_point, n_state)
     amplitude_min = PeriodicOrbit.amplitude_min
+
+    @property
+    def max_multiplier_modulus(self) -> np.ndarray:
+        """(n_point,) largest |mu| of the nontrivial multipliers at each point."""
+        return max_multiplier_modulus(self.multipliers,
+                                      bool(self.settings.get("autonomous", False)))
+
     def __len__(self) -> int:
         return len(self.parameter)
 
 
-_POINT_FIELDS = [  # name, units, description
-    ("parameter", "1", "free continuation parameter (units of the problem)"),
-    ("period", "s", "orbit period"),
-    ("multipliers", "1", "Floquet multipliers sorted by modulus, descending"),
-    ("stable", "1", "all nontrivial multipliers inside the unit circle"),
-    ("newton_iterations", "1", "Newton iterations of the corrector"),
-    ("residual_norm", "1", "max-norm of the last collocation residual"),
-    ("step_size", "1", "pseudo-arclength step that reached the point"),
-    ("arclength", "1", "cumulative pseudo-arclength"),
-    ("params", "1", "all parameters of the problem at the point"),
-    ("amplitude_max", "1", "maximum over the period of each state"),
-    ("amplitude_min", "1", "minimum over the period of each state"),
-    ("tangent", "1", "unit tangent of the branch in the collocation unknowns"),
-    ("orbits/state", "1", "orbit at the collocation basis points"),
-    ("orbits/tau", "1", "normalised time t / period of orbits/state"),
+_POINT_FIELDS = [  # name, units, description, axes after "point"
+    ("parameter", "1", "free continuation parameter", ()),
+    ("period", "s", "orbit period", ()),
+    ("multipliers", "1", "Floquet multipliers sorted by modulus, descending", ("multiplier",)),
+    ("stable", "1", "all nontrivial multipliers inside the unit circle (1e-9 on it counts)",
+     ()),
+    ("max_multiplier_modulus", "1",
+     "largest modulus of the nontrivial multipliers (> 1: unstable)", ()),
+    ("newton_iterations", "1", "Newton iterations of the corrector", ()),
+    ("residual_norm", "1", "max-norm of the last collocation residual", ()),
+    ("step_size", "1", "pseudo-arclength step that reached the point", ()),
+    ("arclength", "1", "cumulative pseudo-arclength", ()),
+    ("params", "1", "all parameters of the problem at the point", ("param",)),
+    ("amplitude_max", "1", "maximum over the period of each state", ("state",)),
+    ("amplitude_min", "1", "minimum over the period of each state", ("state",)),
+    ("tangent", "1", "unit tangent of the branch in the collocation unknowns", ("unknown",)),
+    ("orbits/state", "1", "orbit at the collocation basis points", ("time", "state")),
+    ("orbits/tau", "1", "normalised time t / period of orbits/state", ("time",)),
     ("trivial_multiplier_error", "1",
-     "|trivial multiplier - 1| (autonomous problems; NaN for forced ones)"),
+     "|trivial multiplier - 1| (autonomous problems; NaN for forced ones)", ()),
 ]
-_OPTIONAL = {"trivial_multiplier_error": np.nan}
+_OPTIONAL = {"trivial_multiplier_error": np.nan, "max_multiplier_modulus": np.nan}
+
+
+def max_multiplier_modulus(multipliers: np.ndarray, autonomous: bool) -> np.ndarray:
+    """(n_point,) largest |mu| of each point's multipliers (n_point, n), the trivial one
+    (closest to +1) left out for autonomous problems."""
+    mu = np.atleast_2d(np.asarray(multipliers, complex))
+    out = np.full(mu.shape[0], np.nan)
+    for k, row in enumerate(mu):
+        if autonomous and row.size:
+            row = np.delete(row, trivial_index(row))
+        if row.size and np.isfinite(row).all():
+            out[k] = float(np.max(np.abs(row)))
+    return out
 
 
 def _open_group(target, mode="a"):
@@ -144,48 +179,76 @@ class BranchWriter:
 
     target: a file path (the analysis group is ``/continuation``) or an h5py Group
     (the analysis group). ``index`` selects an existing branch to append to (resume).
+    scales: attach the dimension scales here (False for a branch that will be copied to
+    another file, where HDF5 would not carry them over).
     """
 
     def __init__(self, target, settings: dict, n_time: int, n_state: int,
-                 n_unknown: int, state_names, param_names, index=None):
+                 n_unknown: int, state_names, param_names, index=None, param_units=None,
+                 scales: bool = True):
         self.file, analysis = _open_group(target)
+        self.autonomous = bool(settings.get("autonomous", False))
         branches = analysis.require_group("branches")
         if index is None:
             # the next free number (a resumed sweep may have removed an unfinished one)
             index = 1 + max((int(k) for k in branches if k.isdigit()), default=-1)
             g = branches.create_group(str(index))
-            self._create(g, settings, n_time, n_state, n_unknown, state_names, param_names)
+            units = list(param_units) if param_units is not None else ["1"] * len(param_names)
+            self._create(g, settings, n_time, n_state, n_unknown, state_names, param_names,
+                         units)
+            if scales:
+                nexus.attach_scales(g)
         else:
             g = branches[str(index)]
         self.group, self.index = g, index
         self.group.attrs["status"] = "running"
         self.flush()
 
-    def _create(self, g, settings, n_time, n_state, n_unknown, state_names, param_names):
+    def _create(self, g, settings, n_time, n_state, n_unknown, state_names, param_names,
+                param_units):
         n_p = len(param_names)
-        shapes = {"multipliers": (n_state,), "amplitude_max": (n_state,),
-                  "amplitude_min": (n_state,), "params": (n_p,), "tangent": (n_unknown,),
-                  "orbits/state": (n_time, n_state), "orbits/tau": (n_time,)}
+        free = settings.get("free", "")
+        sizes = {"multiplier": n_state, "state": n_state, "param": n_p, "unknown": n_unknown,
+                 "time": n_time}
         dtypes = {"multipliers": complex, "stable": bool, "newton_iterations": np.int64}
-        for name, units, desc in _POINT_FIELDS:
-            shape = shapes.get(name, ())
+        units_of = {"parameter": param_units[param_names.index(free)]
+                    if free in param_names else "1",
+                    "params": _joined(param_units)}
+        for name, units, desc, axes in _POINT_FIELDS:
+            shape = tuple(sizes[a] for a in axes)
             ds = g.create_dataset(name, shape=(0,) + shape, maxshape=(None,) + shape,
                                   dtype=dtypes.get(name, float), chunks=(1,) + shape
                                   if shape else (256,), fletcher32=True)
-            ds.attrs["units"], ds.attrs["description"] = units, desc
-            ds.attrs["dims"] = ["point"] + [f"axis{i}" for i in range(len(shape))]
-        g.create_dataset("state_names", data=np.array(state_names, dtype=h5py.string_dtype()))
-        g.create_dataset("param_names", data=np.array(param_names, dtype=h5py.string_dtype()))
+            ds.attrs["units"] = units_of.get(name, units)
+            ds.attrs["description"] = desc if name != "parameter" else f"{desc}: {free}"
+            nexus.label_dims(ds, ("parameter",) + axes)
+        g["params"].attrs["column_units"] = list(param_units)
+        for key, values, desc in (
+                ("state_names", state_names, "name of each state (axis 'state')"),
+                ("param_names", param_names, "name of each parameter (axis 'param')"),
+                ("param_units", param_units, "unit of each parameter")):
+            ds = g.create_dataset(key, data=np.array(values, dtype=h5py.string_dtype()))
+            ds.attrs["units"], ds.attrs["description"] = "1", desc
+            nexus.label_dims(ds, ["state" if key == "state_names" else "param"])
         sp_dtype = np.dtype([("index", np.int64), ("kind", h5py.string_dtype()),
                              ("parameter", float), ("period", float),
                              ("multipliers", complex, (n_state,))])
         ds = g.create_dataset("special_points", shape=(0,), maxshape=(None,),
                               dtype=sp_dtype, chunks=(16,), fletcher32=True)
-        ds.attrs["units"], ds.attrs["description"] = "1", "located special points"
+        ds.attrs["units"] = "1"
+        ds.attrs["description"] = ("located special points: index of the point, kind, "
+                                   f"parameter ({units_of['parameter']}), period (s), "
+                                   "multipliers")
         for key, value in settings.items():
             g.attrs[key] = value
-        g.attrs["free"] = settings.get("free", "")
+        g.attrs["free"] = free
         g.attrs["stop_reason"] = ""
+        nexus.curves(g, "stability", "parameter",
+                     [("max_multiplier_modulus", "max_multiplier_modulus",
+                       "largest |Floquet multiplier| (> 1: unstable)")],
+                     title="largest Floquet multiplier modulus along the branch",
+                     axis_long_name=f"{free or 'parameter'} ({units_of['parameter']})")
+        nexus.set_default(g, "stability")
 
     def append(self, point: dict):
         """point: {field: value} for every field of _POINT_FIELDS."""
@@ -194,7 +257,10 @@ class BranchWriter:
     def extend(self, points: dict, n: int):
         """Append ``n`` points at once: {field: (n, ...) values} for every field of
         _POINT_FIELDS (the optional ones may be left out)."""
-        for name, _, _ in _POINT_FIELDS:
+        if "max_multiplier_modulus" not in points:
+            points = dict(points, max_multiplier_modulus=max_multiplier_modulus(
+                points["multipliers"], self.autonomous))
+        for name, _, _, _ in _POINT_FIELDS:
             ds = self.group[name]
             k = ds.shape[0]
             ds.resize(k + n, axis=0)
@@ -258,6 +324,8 @@ def branch_from_group(g: h5py.Group) -> Branch:
         special_points=special,
         state_names=[s.decode() if isinstance(s, bytes) else s for s in arr("state_names")],
         param_names=[s.decode() if isinstance(s, bytes) else s for s in arr("param_names")],
+        param_units=[s.decode() if isinstance(s, bytes) else s for s in arr("param_units")]
+        if "param_units" in g else ["1"] * len(g["param_names"]),
         settings=settings, status=str(g.attrs["status"]),
         stop_reason=str(g.attrs["stop_reason"]),
         trivial_multiplier_error=arr("trivial_multiplier_error")
@@ -272,23 +340,32 @@ def read_branch(target, index=None) -> Branch:
         return branch_from_group(find_branch_group(fh, index))
 
 
-def empty_branch(free, state_names, param_names, settings, n_time, n_state, n_unknown):
+def empty_branch(free, state_names, param_names, settings, n_time, n_state, n_unknown,
+                 param_units=None):
     """A Branch with no points, shaped for appending in memory."""
     n_p = len(param_names)
     return Branch(free, np.zeros(0), np.zeros(0), np.zeros((0, n_state), complex),
                   np.zeros(0, bool), np.zeros(0, int), np.zeros(0), np.zeros(0),
                   np.zeros((0, n_p)), np.zeros(0), np.zeros((0, n_time)),
                   np.zeros((0, n_time, n_state)), np.zeros((0, n_unknown)), [],
-                  list(state_names), list(param_names), dict(settings))
+                  list(state_names), list(param_names), dict(settings),
+                  param_units=list(param_units) if param_units is not None
+                  else ["1"] * n_p)
 
 
 def append_point(branch: Branch, point: dict):
     """Append one point (the dict given to BranchWriter.append) to ``branch``."""
     mapping = {"orbits/state": "state", "orbits/tau": "tau"}
-    for name, _, _ in _POINT_FIELDS:
-        if name in ("amplitude_max", "amplitude_min"):
+    for name, _, _, _ in _POINT_FIELDS:
+        if name in ("amplitude_max", "amplitude_min", "max_multiplier_modulus"):
             continue
         attr = mapping.get(name, name)
         old = getattr(branch, attr)
         value = point.get(name, _OPTIONAL.get(name))
         setattr(branch, attr, np.concatenate([old, np.asarray(value)[None]]))
+
+
+def _joined(units) -> str:
+    """One unit, or the column units joined by commas when they differ."""
+    units = [str(u) for u in units]
+    return units[0] if len(set(units)) == 1 else ", ".join(units)

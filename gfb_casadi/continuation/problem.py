@@ -46,12 +46,13 @@ class OdeProblem:
 
     rhs: (n, 1) SX expression in y (n, 1), p (n_p, 1) and, when forced, t (scalar SX).
     period: forced problems only; a number or an SX expression of p (s).
-    param_names: n_p names; state_names: n names (default ``y[i]``).
+    param_names: n_p names; state_names: n names (default ``y[i]``); param_units: n_p
+    unit strings (default "1"), written with the branches.
     compile: generate C and compile (cached) rather than use CasADi's virtual machine.
     """
 
     def __init__(self, rhs, y, p, t=None, period=None, param_names=None,
-                 state_names=None, name="ode", compile=True):
+                 state_names=None, name="ode", compile=True, param_units=None):
         self.y, self.p = y, p
         self.rhs = rhs if isinstance(rhs, ca.MX) else ca.SX(rhs)
         self.n, self.n_p = int(y.numel()), int(p.numel())
@@ -70,6 +71,10 @@ class OdeProblem:
             raise ValueError(f"{self.n_p} parameters but {len(self.param_names)} names")
         self.state_names = list(state_names) if state_names is not None else [
             f"y[{i}]" for i in range(self.n)]
+        self.param_units = [str(u) for u in param_units] if param_units is not None \
+            else ["1"] * self.n_p
+        if len(self.param_units) != self.n_p:
+            raise ValueError(f"{self.n_p} parameters but {len(self.param_units)} units")
         self.name, self.compile = name, compile
         self.period_multiple = 1            # orbits of k * T(p) (period-doubled branches)
         # Floquet multipliers are computed to 1e-8 relative above this modulus (0: all;
@@ -197,7 +202,7 @@ def autonomise(problem: OdeProblem, name=None) -> OdeProblem:
     r2 = xs ** 2 + xc ** 2
     rhs = ca.vertcat(f_sub, xs + omega * xc - xs * r2, xc - omega * xs - xc * r2)
     auto = OdeProblem(rhs, w, problem.p,
-                      param_names=problem.param_names,
+                      param_names=problem.param_names, param_units=problem.param_units,
                       state_names=problem.state_names + ["oscillator.sin",
                                                          "oscillator.cos"],
                       name=name or problem.name + "_auto", compile=problem.compile)

@@ -20,7 +20,7 @@ def write_branch(group: h5py.Group, result: dict) -> h5py.Group:
     settings = {k: v for k, v in b.settings.items()
                 if isinstance(v, (int, float, str, bool, np.integer, np.floating))}
     w = BranchWriter(group, settings, n_time, n_state, b.tangent.shape[1],
-                     b.state_names, b.param_names)
+                     b.state_names, b.param_names, param_units=b.param_units, scales=False)
     w.extend({"parameter": b.parameter, "period": b.period, "multipliers": b.multipliers,
               "stable": b.stable, "newton_iterations": b.newton_iterations,
               "residual_norm": b.residual_norm, "step_size": b.step_size,

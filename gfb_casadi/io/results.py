@@ -1,9 +1,11 @@
 """HDF5 result files (docs/results.md).
 
 One file per case run. Root attributes describe the file; each analysis writes one group
-named after it. Every dataset carries ``units`` and ``description`` attributes, and
-coordinate datasets are referenced by name in a ``dims`` attribute. Numeric datasets of
-one or more dimensions carry Fletcher-32 checksums, so that damaged data is reported
+named after it. Every dataset carries ``units`` and ``description`` attributes and a label
+on each axis (HDF5 dimension labels); a 1-D coordinate dataset named like an axis label
+is attached to it as its dimension scale (``finish_group``), and every analysis group
+opens on a default NeXus plot (:mod:`gfb_casadi.nexus`, :mod:`.views`). Numeric datasets
+of one or more dimensions carry Fletcher-32 checksums, so that damaged data is reported
 (``verify``) instead of read; the run's files are written by :mod:`.store`.
 """
 from __future__ import annotations
@@ -16,6 +18,8 @@ from typing import Sequence
 import h5py
 import numpy as np
 
+from gfb_casadi import nexus
+
 FORMAT = "gfb_casadi.results"
 FORMAT_VERSION = "1.0"
 
@@ -25,7 +29,9 @@ def write_dataset(group: h5py.Group, name: str, data, units: str, description: s
     """Write ``data`` as ``group[name]`` with its units and description.
 
     units: SI unit string ("m", "rad/s", "N/m", "1" for dimensionless).
-    dims: names of the coordinate datasets (in the same group) along each axis.
+    dims: a label per axis (HDF5 dimension labels); a label that names a 1-D dataset of
+        the same group (a coordinate) gets it attached as the axis's scale by
+        ``finish_group``.
     Extra keyword arguments become further attributes.
     """
     arr = np.asarray(data)
@@ -37,7 +43,7 @@ def write_dataset(group: h5py.Group, name: str, data, units: str, description: s
     if dims is not None:
         if arr.ndim != len(dims):
             raise ValueError(f"{name}: {arr.ndim}-D data but dims {list(dims)}")
-        ds.attrs["dims"] = [str(d) for d in dims]
+        nexus.label_dims(ds, dims)
     for key, value in attrs.items():
         ds.attrs[key] = value
     return ds
@@ -97,6 +103,14 @@ def verify(f: h5py.File) -> int:
     return len(names)
 
 
+def finish_group(group: h5py.Group) -> None:
+    """Attach the dimension scales of ``group`` and of every subgroup (``nexus.attach_scales``)."""
+    nexus.attach_scales(group)
+    for sub in group.values():
+        if isinstance(sub, h5py.Group) and sub.attrs.get("NX_class") != "NXdata":
+            finish_group(sub)
+
+
 def analysis_group(f: h5py.File, name: str, type_: str, replace: bool = True) -> h5py.Group:
     """The group of one analysis, with attribute ``type`` so ``gfb plot`` can dispatch."""
     if name in f and replace:
@@ -116,11 +130,12 @@ def _attr(value):
     return value
 
 
-def read_results(path) -> dict:
+def contents(path) -> dict:
     """The file's structure: ``{"attrs": {...}, "groups": {name: {"attrs", "datasets"}}}``.
 
     Each dataset entry is ``{"shape", "dtype", "units", "description", "dims"}``;
-    datasets of subgroups are listed by their path relative to the analysis group.
+    datasets of subgroups are listed by their path relative to the analysis group. The
+    NeXus plot groups (NXdata: links and copies for viewers) are left out.
     """
     out = {"attrs": {}, "groups": {}}
     with h5py.File(path, "r") as f:
@@ -128,25 +143,29 @@ def read_results(path) -> dict:
             raise ValueError(f"{path}: not a gfb_casadi result file")
         out["attrs"] = {k: _attr(v) for k, v in f.attrs.items()}
         for name, group in f.items():
-            if not isinstance(group, h5py.Group):
-                continue
-            datasets = {}
-
-            def visit(sub, obj, datasets=datasets):
-                if isinstance(obj, h5py.Dataset):
-                    datasets[sub] = {"shape": obj.shape, "dtype": str(obj.dtype),
-                                     "units": _attr(obj.attrs.get("units", "")),
-                                     "description": _attr(obj.attrs.get("description", "")),
-                                     "dims": _attr(obj.attrs.get("dims", []))}
-            group.visititems(visit)
-            out["groups"][name] = {"attrs": {k: _attr(v) for k, v in group.attrs.items()},
-                                   "datasets": datasets}
+            if isinstance(group, h5py.Group):
+                out["groups"][name] = {
+                    "attrs": {k: _attr(v) for k, v in group.attrs.items()},
+                    "datasets": dict(_datasets(group, ""))}
     return out
+
+
+def _datasets(group: h5py.Group, prefix: str):
+    """(path relative to the walk's start, description) of the datasets below ``group``,
+    NXdata groups skipped, in name order."""
+    for key, obj in group.items():
+        if isinstance(obj, h5py.Dataset):
+            yield prefix + key, {"shape": obj.shape, "dtype": str(obj.dtype),
+                                 "units": _attr(obj.attrs.get("units", "")),
+                                 "description": _attr(obj.attrs.get("description", "")),
+                                 "dims": nexus.dims_of(obj)}
+        elif obj.attrs.get("NX_class") != "NXdata":
+            yield from _datasets(obj, f"{prefix}{key}/")
 
 
 def summary(path) -> str:
     """Text for ``gfb info``: root attributes, then each analysis group and its datasets."""
-    info = read_results(path)
+    info = contents(path)
     a = info["attrs"]
     lines = [f"{path}",
              f"  format {a.get('format')} {a.get('format_version')}, gfb_casadi "

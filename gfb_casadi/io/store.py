@@ -31,7 +31,9 @@ from pathlib import Path
 
 import h5py
 
-from . import results
+from gfb_casadi import nexus
+
+from . import results, views
 
 META = {"format": "gfb_casadi.run"}
 
@@ -190,6 +192,7 @@ class RunStore:
                 if name in f and bool(f[name].attrs.get("success", False)):
                     with atomic_file(self.dir / f"{k}.h5") as out:
                         f.copy(f[name], out, name=name)
+                        nexus.drop_scales(out[name])    # records hold none
 
     # ------------------------------------------------------------------ analyses
     def _path(self, name) -> Path:
@@ -243,6 +246,13 @@ class RunStore:
                 f.copy(g, f, name=name)
             elif running is not None and running[0] == name:
                 running[1](results.analysis_group(f, name, running[2]))
+            if name in f:
+                # scales are object references, which a copy between files leaves
+                # dangling: attached here, in the file that keeps them; then the plots
+                nexus.drop_scales(f[name])
+                results.finish_group(f[name])
+                views.add_view(f[name])
+        views.set_root_default(f, list(self._index))
 
     def publish_partial(self, running=None) -> Path:
         """``<name>.partial.h5`` from the finished records; running: (analysis name,

@@ -5,6 +5,8 @@ from types import SimpleNamespace as NS
 
 import casadi as ca
 import h5py
+
+from gfb_casadi import nexus
 import numpy as np
 import pytest
 
@@ -107,7 +109,7 @@ def test_run_coefficients_writes_the_table_layout():
         g = h5.create_group("coeffs")
         assert co.run_coefficients(Ctx(s), a, g)
         assert g["stiffness"].shape == (2, 2, 2, 2) and g["eccentricity"].shape == (2, 2)
-        assert list(g["stiffness"].attrs["dims"])[:2] == ["compliance", "bearing_number"]
+        assert nexus.dims_of(g["stiffness"])[:2] == ["compliance", "bearing_number"]
         for name in ("compliance", "bearing_number", "speed", "attitude_angle", "converged",
                      "damping", "stiffness_si", "damping_si"):
             assert "units" in g[name].attrs and "description" in g[name].attrs

@@ -6,6 +6,7 @@ from gfb_casadi.models.rotor import (BearingCoefficients, Disk, Material, ShaftS
                                      X, Y, assemble_rotor, constant_bearing, system_matrices)
 from gfb_casadi.models.rotor import reduction
 from gfb_casadi.analysis import modal
+from gfb_casadi.analysis.campbell import campbell
 
 LIGHT = Material(2.11e11, 1e30, 1e-4)       # (nearly) massless, shear-rigid shaft
 STEEL = Material(2.11e11, 8.12e10, 7810.0)
@@ -52,18 +53,19 @@ def test_campbell_critical_speeds_closed_form():
     ip, idia = 0.05, 0.1
     rot, k, kt = jeffcott(ip, idia)
     speeds = np.linspace(0.0, 1500.0, 151)
-    c = modal.campbell(rot, pins(), speeds, 4)
+    c = campbell(rot, pins(), speeds, 4)
     ref = np.sort([np.sqrt(k / 10.0), np.sqrt(kt / (idia - ip))])
     assert ref[1] < speeds[-1]
     assert len(c.critical_speeds) == 2          # forward whirl only (the x/y pair is split
-    assert c.critical_speeds[0] == pytest.approx(ref[0], rel=1e-6)   # into fwd + bwd)
-    # the forward tilt frequency is curved: linear interpolation error ~ (step)^2
-    assert c.critical_speeds[1] == pytest.approx(ref[1], rel=1e-3)
+    assert c.critical_speeds[0] == pytest.approx(ref[0], rel=1e-8)   # into fwd + bwd)
+    # the forward tilt frequency is curved: found by root finding on the followed mode
+    # (linear interpolation between the 10 rad/s steps was off by ~1e-3)
+    assert c.critical_speeds[1] == pytest.approx(ref[1], rel=1e-8)
     # isotropic: the translational pair is one backward and one forward circular whirl
     pair = np.isclose(c.damped_frequency, ref[0], rtol=1e-6)
     assert np.all(pair.sum(axis=1) == 2)
-    assert np.all((c.forward & pair).sum(axis=1) == 1)
-    assert c.threshold_speed is None and not c.unstable_from_start
+    assert np.all(((c.whirl == 1) & pair).sum(axis=1) == 1)
+    assert np.isnan(c.threshold_speed) and not c.unstable_from_start
     assert c.damped_frequency.shape == (151, 4)
 
 
@@ -82,7 +84,7 @@ def test_threshold_speed_with_cross_coupled_stiffness():
 
     bearings = pins() + [BearingCoefficients(3, coefficients)]
     speeds = np.linspace(0.0, 8000.0, 81)
-    res = modal.campbell(rot, bearings, speeds, 4)
+    res = campbell(rot, bearings, speeds, 4)
     ref = c * np.sqrt(k / m) / a
     assert res.threshold_speed == pytest.approx(ref, rel=1e-3)
     r = modal.eigen(rot, bearings, 1.1 * ref, 4)

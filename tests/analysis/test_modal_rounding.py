@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gfb_casadi.analysis import modal
+from gfb_casadi.analysis.campbell import campbell
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, X, Y, assemble_rotor,
                                      constant_bearing)
 
@@ -53,15 +54,16 @@ def test_planar_modes_give_their_critical_speeds_under_rounding(monkeypatch, see
     perturbed(monkeypatch, seed)
     rot, bearings, exact = jeffcott_planar()
     speeds = np.linspace(0.0, 1500.0, 151)
-    c = modal.campbell(rot, bearings, speeds, 2)
+    c = campbell(rot, bearings, speeds, 2)
     assert np.all(np.abs(c.forward_fraction - 0.5) < modal.WHIRL_TOL)
-    assert not c.forward.any()                         # planar: not forward ...
+    assert np.all(c.whirl == 0)                        # planar: not forward ...
     r = modal.eigen(rot, bearings, 700.0, 2)
     assert list(r.whirl) == ["planar", "planar"]
     # ... but an unbalance excites it: one critical speed per mode, at its frequency
     # (constant over speed, so linear interpolation is exact)
     assert exact.max() < 1500.0
     np.testing.assert_allclose(c.critical_speeds, exact, rtol=1e-9)
+    np.testing.assert_array_equal(c.critical_modes, [0, 1])
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -21,7 +21,7 @@ def test_root_attributes_and_layout_read_back(tmp_path):
         assert f.attrs["created"] == "2026-01-02T03:04:05+00:00"
         assert f["a/speed"].fletcher32                      # checksummed
     assert results.is_result_file(path)
-    info = results.read_results(path)
+    info = results.contents(path)
     assert info["attrs"]["format"] == "gfb_casadi.results"
     assert info["groups"]["a"]["attrs"]["type"] == "modal"
     assert info["groups"]["a"]["datasets"]["speed"] == {
@@ -56,7 +56,7 @@ def test_read_rejects_foreign_file_and_summary_marks_incomplete(tmp_path):
     with h5py.File(tmp_path / "foreign.h5", "w") as f:
         f["x"] = 1
     with pytest.raises(ValueError, match="not a gfb_casadi result file"):
-        results.read_results(tmp_path / "foreign.h5")
+        results.contents(tmp_path / "foreign.h5")
     assert not results.is_result_file(tmp_path / "foreign.h5")
     path = tmp_path / "r.h5"
     with h5py.File(path, "w") as f:

@@ -12,6 +12,7 @@ from gfb_casadi import cli, run
 from gfb_casadi.case import build, load_case, parse_case
 from gfb_casadi.models.bearings.coefficients import CoefficientTable
 from gfb_casadi.analysis import modal
+from gfb_casadi.analysis.campbell import campbell
 from gfb_casadi.models.rotor import reduction
 
 QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
@@ -231,7 +232,7 @@ def test_campbell_on_real_foil_bearings_matches_direct_assembly(tmp_path):
     load = ctx.static_reactions()[0]
     foil = BearingCoefficients(1, build.foil_table(case.bearing("gfb1"), load, speeds).at)
     lin = BearingCoefficients(5, lambda s: (np.eye(2) * 1e6, np.zeros((2, 2))))
-    ref = modal.campbell(ctx.rotor(), [foil, lin], speeds, 4)
+    ref = campbell(ctx.rotor(), [foil, lin], speeds, 4)
     with h5py.File(tmp_path / "foilrotor.h5", "r") as f:
         np.testing.assert_allclose(f["c/damped_frequency"][()], ref.damped_frequency,
                                    rtol=1e-9)

@@ -8,12 +8,15 @@ from pathlib import Path
 
 import casadi
 import h5py
+
+from gfb_casadi import nexus
 import numpy as np
 import pytest
 
 import gfb_casadi
 from gfb_casadi import cli
 from gfb_casadi.analysis import modal
+from gfb_casadi.analysis.campbell import campbell
 from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_rotor,
                                      constant_bearing, disk_from_geometry)
 
@@ -55,19 +58,31 @@ def test_root_attributes(result):
 
 
 def test_every_dataset_has_units_description_dims(result):
-    checked = []
+    """Units and a description on every dataset (units and a label on the viewers'
+    NXdata copies), a label on every axis, and each label that names a 1-D coordinate
+    (or a list of names) of the axis's length in the same group attached to it as the
+    HDF5 dimension scale."""
+    checked, attached = [], []
 
     def visit(name, obj):
         if not isinstance(obj, h5py.Dataset):
             return
         assert obj.attrs["units"] != "" or obj.dtype.kind in "OSU", name
+        if obj.parent.attrs.get("NX_class") == "NXdata":
+            assert obj.attrs["long_name"], name
+            return
         assert obj.attrs["description"], name
         if obj.ndim:
-            dims = list(obj.attrs["dims"])
-            assert len(dims) == obj.ndim, name
+            dims = nexus.dims_of(obj)
+            assert len(dims) == obj.ndim and all(dims), (name, dims)
             for axis, d in enumerate(dims):
-                coord = obj.parent[d]
+                coord = obj.parent.get(d, obj.parent.get(f"{d}_names"))
+                if coord is None or coord == obj or obj.is_scale:
+                    continue
                 assert coord.ndim == 1 and coord.shape[0] == obj.shape[axis], (name, d)
+                scales = obj.dims[axis].values()
+                assert len(scales) == 1 and scales[0] == coord, (name, d)
+                attached.append((name, d))
         checked.append(name)
 
     with h5py.File(result, "r") as f:
@@ -75,7 +90,7 @@ def test_every_dataset_has_units_description_dims(result):
         assert f["modes/damped_frequency"].attrs["units"] == "rad/s"
         assert f["modes/eigenvalues"].attrs["units"] == "1/s"
         assert f["unbalance/amplitude"].attrs["units"] == "m"
-    assert len(checked) > 25
+    assert len(checked) > 25 and len(attached) > 20
 
 
 def test_modal_equals_direct_call(result):
@@ -103,13 +118,13 @@ def test_modal_equals_direct_call(result):
 
 def test_campbell_equals_direct_call(result):
     model, bearings = direct_model()
-    ref = modal.campbell(model, bearings, np.linspace(0.0, 2000.0, 41), 6)
+    ref = campbell(model, bearings, np.linspace(0.0, 2000.0, 41), 6)
     with h5py.File(result, "r") as f:
         g = f["campbell"]
         np.testing.assert_allclose(g["damped_frequency"][()], ref.damped_frequency, rtol=1e-9)
         np.testing.assert_allclose(g["critical_speeds"][()], ref.critical_speeds, rtol=1e-9)
         assert len(ref.critical_speeds) == 2
-        assert ref.threshold_speed is None and math.isnan(g["threshold_speed"][()])
+        assert math.isnan(ref.threshold_speed) and math.isnan(g["threshold_speed"][()])
 
 
 def test_unbalance_equals_direct_call_and_peaks_at_critical_speed(result):

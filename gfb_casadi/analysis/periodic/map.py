@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gfb_casadi.analysis import modal
+from gfb_casadi.analysis import campbell, modal
 from gfb_casadi.models.rotor import BearingCoefficients
 
 from . import model as pm
@@ -105,7 +105,7 @@ def campbell_comparison(ctx, spec, data, base, earlier=None) -> dict:
     ``campbell`` group's critical speeds when the file has them."""
     speeds = np.linspace(*spec.campbell_speed_range, spec.campbell_points)
     low = pm.bearing_tables(ctx, speeds, log=ctx.log)
-    cb = modal.campbell(pm.rotor_of(data), _bearings(low), speeds, spec.modes)
+    cb = campbell.campbell(pm.rotor_of(data), _bearings(low), speeds, spec.modes)
     crit = np.asarray(cb.critical_speeds, float)
     diff = float(crit[1] - crit[0]) if len(crit) >= 2 else float("nan")
     out = {"critical_speeds": (crit, "rad/s", "critical speeds of the unexcited rotor on "

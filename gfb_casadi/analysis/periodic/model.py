@@ -26,6 +26,9 @@ from gfb_casadi.models.linear_excited import PARAM_NAMES as PERIODIC_PARAMS
 from gfb_casadi.models.excitation import CoefficientModulation
 from gfb_casadi.models.linear_excited import ExcitedBearing, LinearExcitedRotor
 
+# SI units of the engine problems' parameters (PERIODIC_PARAMS), written with the branches
+PARAM_UNITS = {"speed": "rad/s", "excitation_frequency": "rad/s", "delta": "1"}
+
 
 class _Matrices:
     """A rotor given by its matrices (what LinearExcitedRotor reads)."""
@@ -145,12 +148,14 @@ def build_model(data):
 def engine_problem(e: dict, name: str, compile: bool = True) -> OdeProblem:
     """The engine's OdeProblem of a model's ``forced()`` or ``oscillator()`` dict
     ({t (forced only), y, p, rhs, period (forced only), state_names, param_names})."""
+    units = [PARAM_UNITS.get(k, "1") for k in e["param_names"]]
     if "t" in e:
         return OdeProblem(e["rhs"], e["y"], e["p"], t=e["t"], period=e["period"],
                           param_names=e["param_names"], state_names=e["state_names"],
-                          name=name, compile=compile)
+                          name=name, compile=compile, param_units=units)
     return OdeProblem(e["rhs"], e["y"], e["p"], param_names=e["param_names"],
-                      state_names=e["state_names"], name=name, compile=compile)
+                      state_names=e["state_names"], name=name, compile=compile,
+                      param_units=units)
 
 
 def _form(model, form):

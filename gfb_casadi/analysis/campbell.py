@@ -1,0 +1,209 @@
+"""Campbell diagram with modes followed by their shapes (thesis 3.1).
+
+Each column of the result is one physical mode: the modes found at the first speed, in
+order of damped frequency, followed from speed to speed by eigenvector continuity.
+
+- Matching: the modes at the next speed are matched to the followed ones by the modal
+  assurance criterion ``MAC(a, b) = |a^H b|^2 / (|a|^2 |b|^2)`` of their full-model
+  shapes, one to one (``scipy.optimize.linear_sum_assignment`` on the MAC matrix), among
+  twice as many candidate modes as are followed, so that a mode is found when its
+  frequency rank changes.
+- Refinement: where a match is ambiguous (best MAC below ``MAC_CLEAR``, or another
+  candidate within ``MAC_GAP`` of it) the speed step is halved and the modes followed
+  through the midpoint, up to ``MAX_HALVINGS`` times. Modes of distinct shapes that cross
+  in frequency (a forward and a backward mode) are told apart by their shapes and cross;
+  a veering (two modes exchanging their shapes over a speed interval) is resolved into
+  small steps over which the shapes change little, so the followed modes veer. A mode
+  that finds no match above ``MAC_LOST`` (it became overdamped, or left the candidates)
+  is NaN from there on.
+- Critical speeds: where a followed forward or planar mode's damped frequency minus the
+  speed changes sign between two speeds, Brent's method on ``omega_j(Omega) - Omega``,
+  with the mode identified at each trial speed by MAC against its shape at the bracket.
+- Threshold speed: the same root finding on the log decrement of the followed mode that
+  turns unstable first.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.optimize import brentq, linear_sum_assignment
+
+from gfb_casadi.analysis import modal
+
+MAC_CLEAR = 0.9        # a match at least this good ...
+MAC_GAP = 0.2          # ... and this much better than the next candidate is unambiguous
+MAC_LOST = 0.5         # below this after refinement: the mode is lost
+MAX_HALVINGS = 8       # of one speed step (1/256 of it at most)
+
+
+@dataclass(frozen=True)
+class CampbellResult:
+    """Followed modes over speed. speeds (n_speed,) rad/s; damped_frequency,
+    log_decrement, damping_ratio, forward_fraction (n_speed, n_mode), NaN where a mode
+    is lost; eigenvalues (n_speed, n_mode) complex 1/s; whirl (n_speed, n_mode) int8
+    (+1 forward, -1 backward, 0 planar or lost); mac (n_speed, n_mode): the worst MAC
+    of the matches from the previous speed (1 at the first, NaN when lost);
+    critical_speeds (n_crit,) rad/s ascending and critical_modes (n_crit,) the column
+    of each; threshold_speed rad/s (NaN: stable over the range, or unstable from the
+    start, see unstable_from_start); shapes (n_speed, ndof_full, n_mode) complex.
+    """
+    speeds: np.ndarray
+    eigenvalues: np.ndarray
+    damped_frequency: np.ndarray
+    log_decrement: np.ndarray
+    damping_ratio: np.ndarray
+    forward_fraction: np.ndarray
+    whirl: np.ndarray
+    mac: np.ndarray
+    critical_speeds: np.ndarray
+    critical_modes: np.ndarray
+    threshold_speed: float
+    unstable_from_start: bool
+    shapes: np.ndarray
+
+
+def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """MAC matrix (n_a, n_b) of shapes a (ndof, n_a) and b (ndof, n_b), in [0, 1]."""
+    num = np.abs(a.conj().T @ b) ** 2
+    den = np.outer(np.sum(np.abs(a) ** 2, axis=0), np.sum(np.abs(b) ** 2, axis=0))
+    return num / np.maximum(den, np.finfo(float).tiny)
+
+
+class _Modes:
+    """The candidate modes at one speed (modal.eigen with n_candidates modes)."""
+
+    def __init__(self, model, bearings, speed, n_candidates):
+        self.speed = float(speed)
+        self.r = modal.eigen(model, bearings, self.speed, n_candidates)
+
+
+def _match(shapes: np.ndarray, b: _Modes):
+    """(index into b per followed shape, -1 if lost; MAC of each; ambiguous?)"""
+    m = mac(shapes, b.r.shapes)
+    n_follow, n_cand = m.shape
+    index = np.full(n_follow, -1)
+    best = np.zeros(n_follow)
+    if n_cand:
+        rows, cols = linear_sum_assignment(-m)
+        index[rows], best[rows] = cols, m[rows, cols]
+    ambiguous = False
+    for j in range(n_follow):
+        others = np.delete(m[j], index[j]) if index[j] >= 0 else m[j]
+        runner_up = others.max(initial=0.0)
+        ambiguous |= best[j] < MAC_CLEAR or runner_up > best[j] - MAC_GAP
+    lost = best < MAC_LOST
+    index[lost] = -1
+    return index, best, ambiguous
+
+
+def _step(model, bearings, n_cand, a: _Modes, follow: np.ndarray, speed: float, depth=0):
+    """Follow the modes a.r[follow] (-1: lost) to ``speed``: (_Modes there, indices of
+    the followed modes in it, worst MAC of each over the sub-steps)."""
+    live = follow >= 0
+    b = _Modes(model, bearings, speed, n_cand)
+    index, best, ambiguous = _match(a.r.shapes[:, follow[live]], b)
+    if ambiguous and depth < MAX_HALVINGS:
+        mid, follow_mid, mac_1 = _step(model, bearings, n_cand, a, follow,
+                                       0.5 * (a.speed + speed), depth + 1)
+        b, follow_b, mac_2 = _step(model, bearings, n_cand, mid, follow_mid, speed,
+                                   depth + 1)
+        return b, follow_b, np.fmin(mac_1, mac_2)
+    out = np.full(follow.shape, -1)
+    worst = np.full(follow.shape, np.nan)
+    out[live], worst[live] = index, np.where(index >= 0, best, np.nan)
+    return b, out, worst
+
+
+def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
+             neutral_tol: float = modal.NEUTRAL_TOL, progress=None) -> CampbellResult:
+    """Follow the first ``n_modes`` modes at speeds[0] over ``speeds`` [rad/s]
+    (ascending); see the module docstring. bearings: as for ``modal.eigen``;
+    progress(k, n): called after each speed."""
+    speeds = np.asarray(speeds, dtype=float)
+    if speeds.ndim != 1 or len(speeds) < 1 or np.any(np.diff(speeds) <= 0):
+        raise ValueError("speeds must be ascending")
+    n_cand = 2 * n_modes + 2
+    n_speed = len(speeds)
+    first = _Modes(model, bearings, speeds[0], n_cand)
+    ndof = first.r.shapes.shape[0]
+    lam = np.full((n_speed, n_modes), np.nan + 0j)
+    ff = np.full((n_speed, n_modes), np.nan)
+    whirl = np.zeros((n_speed, n_modes), np.int8)
+    worst = np.full((n_speed, n_modes), np.nan)
+    shapes = np.full((n_speed, ndof, n_modes), np.nan + 0j)
+    follow = np.arange(n_modes)
+    follow[follow >= len(first.r.eigenvalues)] = -1
+    worst[0, follow >= 0] = 1.0
+    here = first
+    for i in range(n_speed):
+        if i:
+            here, follow, worst[i] = _step(model, bearings, n_cand, here, follow, speeds[i])
+        live = follow >= 0
+        r = here.r
+        lam[i, live] = r.eigenvalues[follow[live]]
+        ff[i, live] = r.forward_fraction[follow[live]]
+        w = r.whirl[follow[live]]
+        whirl[i, live] = np.select([w == "forward", w == "backward"], [1, -1], 0)
+        shapes[i][:, live] = r.shapes[:, follow[live]]
+        if progress is not None:
+            progress(i + 1, n_speed)
+    wd = lam.imag
+    dec = -2 * np.pi * lam.real / wd
+    zeta = -lam.real / np.abs(lam)
+
+    def mode_at(speed, i, j):
+        """Mode j between speeds[i] and speeds[i + 1]: the candidate at ``speed`` whose
+        shape matches its shape at either end best."""
+        b = _Modes(model, bearings, speed, n_cand)
+        m = np.fmax(mac(shapes[i][:, [j]], b.r.shapes)[0],
+                    mac(shapes[i + 1][:, [j]], b.r.shapes)[0])
+        return b.r, int(np.argmax(m))
+
+    crit, crit_mode = [], []
+    for j in range(n_modes):
+        excitable = ff[:, j] >= 0.5 - modal.WHIRL_TOL
+        g = wd[:, j] - speeds
+        for i in range(n_speed - 1):
+            if excitable[i] and excitable[i + 1] and g[i] > 0 >= g[i + 1]:
+                def h(s, i=i, j=j):
+                    r, k = mode_at(s, i, j)
+                    return r.damped_frequency[k] - s
+                crit.append(_root(h, speeds[i], speeds[i + 1], g[i], g[i + 1]))
+                crit_mode.append(j)
+    order = np.argsort(crit, kind="stable")
+    threshold, from_start = _threshold(speeds, dec, neutral_tol, mode_at)
+    return CampbellResult(speeds, lam, wd, dec, zeta, ff, whirl, worst,
+                          np.asarray(crit, float)[order], np.asarray(crit_mode, int)[order],
+                          threshold, from_start, shapes)
+
+
+def _root(f, a, b, fa, fb) -> float:
+    """Brent's method on f in [a, b] (f(a) = fa, f(b) = fb); linear interpolation when
+    f fails to bracket at the ends (a mode identified differently at a trial speed)."""
+    if fb == 0:
+        return float(b)
+    try:
+        return float(brentq(f, a, b, xtol=1e-10 * max(abs(a), abs(b), 1.0), rtol=1e-14))
+    except ValueError:
+        return float(a + (b - a) * fa / (fa - fb))
+
+
+def _threshold(speeds, dec, neutral_tol, mode_at):
+    """(first speed where a followed mode's log decrement falls below -neutral_tol,
+    refined by root finding; unstable at speeds[0]?)."""
+    g = np.where(np.isfinite(dec), dec + neutral_tol, np.inf)
+    if np.any(g[0] < 0):
+        return float("nan"), True
+    for i in range(len(speeds) - 1):
+        down = np.flatnonzero((g[i] >= 0) & (g[i + 1] < 0))
+        if down.size:
+            candidates = []
+            for j in down:
+                def h(s, i=i, j=j):
+                    r, k = mode_at(s, i, j)
+                    return r.log_decrement[k] + neutral_tol
+                candidates.append(_root(h, speeds[i], speeds[i + 1], g[i, j], g[i + 1, j]))
+            return float(min(candidates)), False
+    return float("nan"), False
