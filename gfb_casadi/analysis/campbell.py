@@ -72,16 +72,44 @@ def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 class _Modes:
-    """The candidate modes at one speed (modal.eigen with n_candidates modes)."""
+    """The candidate modes at one speed: eigenvalues lam (n,), shapes (ndof, n),
+    forward fractions ff (n,) and whirl (n,) str, from modal.eigen."""
 
     def __init__(self, model, bearings, speed, n_candidates):
         self.speed = float(speed)
-        self.r = modal.eigen(model, bearings, self.speed, n_candidates)
+        r = modal.eigen(model, bearings, self.speed, n_candidates)
+        self.lam, self.shapes = r.eigenvalues, r.shapes
+        self.ff, self.whirl = r.forward_fraction, r.whirl
+
+    def align(self, followed: np.ndarray) -> None:
+        """Within each group of (numerically) equal eigenvalues, where any combination
+        of the shapes is a mode (a crossing met exactly on a grid speed), take the
+        projections of the followed shapes (ndof, n_follow) that lie most in the
+        group's span as its shapes, so the match continues the followed modes."""
+        lam, n = self.lam, len(self.lam)
+        j = 0
+        while j < n:
+            k = j + 1
+            while k < n and abs(lam[k] - lam[j]) <= modal.PAIR_TOL * abs(lam[j]):
+                k += 1
+            if k - j > 1 and followed.shape[1]:
+                q, _ = np.linalg.qr(self.shapes[:, j:k])
+                c = q.conj().T @ followed                    # (group, n_follow)
+                inside = np.argsort(-np.linalg.norm(c, axis=0), kind="stable")[:k - j]
+                shapes = modal.normalise_shapes(q @ c[:, np.sort(inside)])
+                if np.linalg.matrix_rank(shapes, tol=1e-8) == k - j:
+                    self.shapes = self.shapes.copy()
+                    self.shapes[:, j:k] = shapes
+                    self.ff = self.ff.copy()
+                    self.ff[j:k] = modal.whirl_fraction(shapes)
+                    self.whirl = modal.whirl_of(self.ff)
+            j = k
 
 
 def _match(shapes: np.ndarray, b: _Modes):
     """(index into b per followed shape, -1 if lost; MAC of each; ambiguous?)"""
-    m = mac(shapes, b.r.shapes)
+    b.align(shapes)
+    m = mac(shapes, b.shapes)
     n_follow, n_cand = m.shape
     index = np.full(n_follow, -1)
     best = np.zeros(n_follow)
@@ -99,11 +127,11 @@ def _match(shapes: np.ndarray, b: _Modes):
 
 
 def _step(model, bearings, n_cand, a: _Modes, follow: np.ndarray, speed: float, depth=0):
-    """Follow the modes a.r[follow] (-1: lost) to ``speed``: (_Modes there, indices of
+    """Follow the modes a[follow] (-1: lost) to ``speed``: (_Modes there, indices of
     the followed modes in it, worst MAC of each over the sub-steps)."""
     live = follow >= 0
     b = _Modes(model, bearings, speed, n_cand)
-    index, best, ambiguous = _match(a.r.shapes[:, follow[live]], b)
+    index, best, ambiguous = _match(a.shapes[:, follow[live]], b)
     if ambiguous and depth < MAX_HALVINGS:
         mid, follow_mid, mac_1 = _step(model, bearings, n_cand, a, follow,
                                        0.5 * (a.speed + speed), depth + 1)
@@ -127,26 +155,25 @@ def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
     n_cand = 2 * n_modes + 2
     n_speed = len(speeds)
     first = _Modes(model, bearings, speeds[0], n_cand)
-    ndof = first.r.shapes.shape[0]
-    lam = np.full((n_speed, n_modes), np.nan + 0j)
+    ndof = first.shapes.shape[0]
+    lam = np.full((n_speed, n_modes), complex(np.nan, np.nan))
     ff = np.full((n_speed, n_modes), np.nan)
     whirl = np.zeros((n_speed, n_modes), np.int8)
     worst = np.full((n_speed, n_modes), np.nan)
-    shapes = np.full((n_speed, ndof, n_modes), np.nan + 0j)
+    shapes = np.full((n_speed, ndof, n_modes), complex(np.nan, np.nan))
     follow = np.arange(n_modes)
-    follow[follow >= len(first.r.eigenvalues)] = -1
+    follow[follow >= len(first.lam)] = -1
     worst[0, follow >= 0] = 1.0
     here = first
     for i in range(n_speed):
         if i:
             here, follow, worst[i] = _step(model, bearings, n_cand, here, follow, speeds[i])
         live = follow >= 0
-        r = here.r
-        lam[i, live] = r.eigenvalues[follow[live]]
-        ff[i, live] = r.forward_fraction[follow[live]]
-        w = r.whirl[follow[live]]
+        lam[i, live] = here.lam[follow[live]]
+        ff[i, live] = here.ff[follow[live]]
+        w = here.whirl[follow[live]]
         whirl[i, live] = np.select([w == "forward", w == "backward"], [1, -1], 0)
-        shapes[i][:, live] = r.shapes[:, follow[live]]
+        shapes[i][:, live] = here.shapes[:, follow[live]]
         if progress is not None:
             progress(i + 1, n_speed)
     wd = lam.imag
@@ -157,9 +184,9 @@ def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
         """Mode j between speeds[i] and speeds[i + 1]: the candidate at ``speed`` whose
         shape matches its shape at either end best."""
         b = _Modes(model, bearings, speed, n_cand)
-        m = np.fmax(mac(shapes[i][:, [j]], b.r.shapes)[0],
-                    mac(shapes[i + 1][:, [j]], b.r.shapes)[0])
-        return b.r, int(np.argmax(m))
+        m = np.fmax(mac(shapes[i][:, [j]], b.shapes)[0],
+                    mac(shapes[i + 1][:, [j]], b.shapes)[0])
+        return b, int(np.argmax(m))
 
     crit, crit_mode = [], []
     for j in range(n_modes):
@@ -168,8 +195,8 @@ def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
         for i in range(n_speed - 1):
             if excitable[i] and excitable[i + 1] and g[i] > 0 >= g[i + 1]:
                 def h(s, i=i, j=j):
-                    r, k = mode_at(s, i, j)
-                    return r.damped_frequency[k] - s
+                    b, k = mode_at(s, i, j)
+                    return b.lam[k].imag - s
                 crit.append(_root(h, speeds[i], speeds[i + 1], g[i], g[i + 1]))
                 crit_mode.append(j)
     order = np.argsort(crit, kind="stable")
@@ -202,8 +229,8 @@ def _threshold(speeds, dec, neutral_tol, mode_at):
             candidates = []
             for j in down:
                 def h(s, i=i, j=j):
-                    r, k = mode_at(s, i, j)
-                    return r.log_decrement[k] + neutral_tol
+                    b, k = mode_at(s, i, j)
+                    return -2 * np.pi * b.lam[k].real / b.lam[k].imag + neutral_tol
                 candidates.append(_root(h, speeds[i], speeds[i + 1], g[i, j], g[i + 1, j]))
             return float(min(candidates)), False
     return float("nan"), False

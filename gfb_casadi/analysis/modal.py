@@ -101,6 +101,13 @@ WHIRL_TOL = 1e-6  # |forward_fraction - 0.5| <= WHIRL_TOL: a planar mode (no whi
 # rounding would otherwise call forward or backward
 
 
+def whirl_of(forward_fraction: np.ndarray) -> np.ndarray:
+    """"forward", "backward" or "planar" (within WHIRL_TOL of 0.5) per mode."""
+    ff = np.asarray(forward_fraction)
+    return np.where(ff > 0.5 + WHIRL_TOL, "forward",
+                    np.where(ff < 0.5 - WHIRL_TOL, "backward", "planar"))
+
+
 def split_degenerate_pairs(lam: np.ndarray, shapes: np.ndarray) -> np.ndarray:
     """Re-combine the shapes of (numerically) double eigenvalues into a pure backward
     and a pure forward whirl (in that order).
@@ -173,14 +180,11 @@ def eigen(model, bearings: Sequence[BearingCoefficients], speed: float,
     shapes = normalise_shapes(shapes)
     wd = lam_o.imag
     ff = whirl_fraction(shapes)
-    fwd = ff > 0.5 + WHIRL_TOL
     return ModalResult(
         speed=float(speed), eigenvalues=lam_o, damped_frequency=wd,
         log_decrement=-2 * np.pi * lam_o.real / wd,
         damping_ratio=-lam_o.real / np.abs(lam_o),
-        forward=fwd, whirl=np.where(fwd, "forward", np.where(ff < 0.5 - WHIRL_TOL,
-                                                             "backward", "planar")),
-        forward_fraction=ff,
+        forward=ff > 0.5 + WHIRL_TOL, whirl=whirl_of(ff), forward_fraction=ff,
         shapes=shapes, overdamped=np.concatenate([np.sort(lam[real].real)[::-1],
                                                   np.sort_complex(lam[critical])[::-1]]))
 

@@ -9,7 +9,7 @@ modal / campbell: ``speed`` (n_speed) rad/s, ``mode`` (n_mode), ``eigenvalues``
 ``damping_ratio``, ``whirl`` (+1 forward, -1 backward, 0 planar or no mode),
 ``forward_fraction``; modal sorts the modes by damped frequency at each speed and adds
 ``mode_shape`` (n_speed, n_mode, n_node, 2) complex (x, y; max |x|,|y| = 1) over
-``node_position``, and ``reduction/`` (reduced vs full frequencies) when the rotor has a
+``node_position``, ``bearing_position`` and ``disk_position`` (m), and ``reduction/`` (reduced vs full frequencies) when the rotor has a
 reduction block; campbell follows each mode by its shape (columns are modes, not
 ranks) and adds ``mac``, ``critical_speeds``, ``critical_mode`` and
 ``threshold_speed``. Missing modes are NaN.
@@ -104,6 +104,15 @@ def run_modal(ctx, spec, group) -> bool:
     write_dataset(group, "mode_shape", shapes, "1",
                   "mode shape: complex x, y displacement of each node, max |x|,|y| = 1",
                   ["speed", "mode", "node_position", "direction"])
+    bearings_on = ctx.rotor_bearings
+    write_dataset(group, "bearing_position", model.node_positions[[b.node for b in
+                                                                   bearings_on]], "m",
+                  "axial position of each bearing", dims=["bearing"],
+                  names=[b.name for b in bearings_on])
+    disks = ctx.case.rotor.disks
+    write_dataset(group, "disk_position",
+                  np.asarray(model.node_positions)[[d.node for d in disks]], "m",
+                  "axial position of each disk", dims=["disk"])
     reduced = ctx.reduced_rotor()
     if reduced is not None:
         _write_reduction_error(ctx, spec, group.create_group("reduction"), model, reduced,

@@ -45,11 +45,13 @@ def save(fig, group, out_dir, kind) -> Path:
 
 
 def finish(fig, ax, group, out_dir, kind, xlabel, ylabel, title, legend=8) -> Path:
-    """Label the axes, add grid and legend (font size ``legend``), lay out and save."""
+    """Label the axes, add grid and legend (font size ``legend``; None: the caller's
+    legend), lay out and save."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=legend)
+    if legend is not None:
+        ax.legend(fontsize=legend)
     fig.tight_layout()
     return save(fig, group, out_dir, kind)

@@ -14,17 +14,51 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import pyplot, save
+from .common import finish, pyplot, save
 
 MARKERS = {"neimark-sacker": ("s", "Neimark-Sacker"), "period-doubling": ("D", "period doubling"),
            "fold": ("^", "fold"), "branch-point": ("v", "branch point")}
 
 
+SHORT = {"neimark-sacker": "NS", "period-doubling": "PD", "fold": "LP",
+         "branch-point": "BP", "hopf": "H"}
+
+
+def _text(value) -> str:
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def _special(g):
+    """(index, kind) of each located special point of a branch group."""
+    return [(int(r["index"]), _text(r["kind"])) for r in g["special_points"][()]]
+
+
+def _title(g) -> str:
+    return (f"delta = {g.attrs.get('delta', np.nan):g}, Omega_ex = "
+            f"{g.attrs.get('excitation_frequency', np.nan):g} rad/s")
+
+
+def _label(ax, x, y, kind):
+    m, _ = MARKERS.get(kind, ("x", kind))
+    ax.plot(x, y, m, color="tab:red", ms=7, mfc="none", mew=1.5)
+    ax.annotate(f"{SHORT.get(kind, kind)} {x:.5g}", (x, y), textcoords="offset points",
+                xytext=(5, 5), fontsize=7, color="tab:red")
+
+
+def _branch_keys(group):
+    """The branch numbers in grid order (the case's (delta, Omega_ex) order)."""
+    return sorted((k for k in group["branches"] if k.isdigit()), key=int)
+
+
 def plot_continuation(group, out_dir) -> list:
+    """``branches``: max and min of the first output over the period vs rotor speed,
+    one panel per branch in grid order, stable points filled, unstable open, special
+    points marked and labelled; ``multipliers``: the largest Floquet multiplier modulus
+    vs speed of every branch, with the unit circle."""
     plt = pyplot()
-    if "branches" not in group:
+    if "branches" not in group or not _branch_keys(group):
         return []
-    keys = sorted(group["branches"], key=int)
+    keys = _branch_keys(group)
     n = len(keys)
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
@@ -36,30 +70,48 @@ def plot_continuation(group, out_dir) -> list:
         name = "output"
         if "output_max" in g:
             hi, lo = g["output_max"][()][:, 0] * 1e6, g["output_min"][()][:, 0] * 1e6
-            name = g["output_names"][()][0]
-            name = name.decode() if isinstance(name, bytes) else str(name)
+            name = _text(g["output_names"][()][0])
         else:
             hi = lo = np.full(len(speed), np.nan)
         for vals in (hi, lo):
             ax.plot(speed, vals, "-", color="0.6", lw=0.8)
             ax.plot(speed[stable], vals[stable], "o", color="k", ms=3.5)
             ax.plot(speed[~stable], vals[~stable], "o", mfc="white", mec="k", ms=3.5)
-        for row in g["special_points"][()]:
-            kind = row["kind"].decode() if isinstance(row["kind"], bytes) else str(row["kind"])
-            m, _ = MARKERS.get(kind, ("x", kind))
-            i = int(row["index"])
-            ax.plot([speed[i]] * 2, [hi[i], lo[i]], m, color="tab:red", ms=6, mfc="none")
-        ax.set_title(f"delta = {g.attrs.get('delta', np.nan):g}, Omega_ex = "
-                     f"{g.attrs.get('excitation_frequency', np.nan):g} rad/s", fontsize=9)
+        for i, kind in _special(g):
+            _label(ax, speed[i], hi[i], kind)
+            ax.plot(speed[i], lo[i], MARKERS.get(kind, ("x",))[0], color="tab:red", ms=7,
+                    mfc="none", mew=1.5)
+        ax.set_title(_title(g), fontsize=9)
         ax.set_xlabel("rotor speed [rad/s]")
         ax.set_ylabel(f"{name} max / min [µm]")
         ax.grid(alpha=0.3)
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
-    fig.suptitle("periodic orbits: filled stable, open unstable, red squares "
-                 "Neimark-Sacker", fontsize=9)
+    fig.suptitle("periodic orbits: filled stable, open unstable; NS Neimark-Sacker, "
+                 "PD period doubling, LP fold, BP branch point", fontsize=9)
     fig.tight_layout()
-    return [save(fig, group, out_dir, "branches")]
+    return [save(fig, group, out_dir, "branches"), _plot_multipliers(group, keys, out_dir)]
+
+
+def _plot_multipliers(group, keys, out_dir):
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, key in enumerate(keys):
+        g = group["branches"][key]
+        speed = g["parameter"][()]
+        mod = g["max_multiplier_modulus"][()] if "max_multiplier_modulus" in g else \
+            np.max(np.abs(g["multipliers"][()]), axis=1)
+        ax.plot(speed, mod, ".-", color=colors[k % len(colors)], ms=3, lw=1,
+                label=_title(g))
+        for i, kind in _special(g):
+            _label(ax, speed[i], mod[i], kind)
+    ax.axhline(1.0, color="k", lw=0.8, ls="--", label="|mu| = 1 (stability limit)")
+    ax.legend(fontsize=7)
+    return finish(fig, ax, group, out_dir, "multipliers", "rotor speed [rad/s]",
+                  "largest Floquet multiplier modulus |mu| [-]",
+                  f"Floquet multipliers along the branches: {group.name.strip('/')}",
+                  legend=None)
 
 
 def plot_stability_map(group, out_dir) -> list:

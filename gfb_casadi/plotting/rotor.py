@@ -8,7 +8,7 @@ import numpy as np
 from .common import finish, pyplot, save
 
 WHIRL_MARKERS = {1: ("^", "forward whirl"), -1: ("v", "backward whirl"),
-                 0: ("o", "whirl undetermined")}
+                 0: ("o", "planar (no whirl)")}
 
 
 def _stability(group, out_dir, title):
@@ -28,35 +28,52 @@ def _stability(group, out_dir, title):
 
 
 def _campbell_figure(group, out_dir):
+    """Each column a mode (followed by its shape): a line per mode, markers for the
+    whirl direction at each speed, the synchronous line and the critical speeds."""
     plt = pyplot()
     speed = group["speed"][()]
     freq = group["damped_frequency"][()]
     whirl = group["whirl"][()]
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for j in range(freq.shape[1]):
-        ax.plot(speed, freq[:, j], "-", color="0.7", lw=0.8)
+        c = colors[j % len(colors)]
+        ax.plot(speed, freq[:, j], "-", color=c, lw=1.2, label=f"mode {j + 1}")
+        for w, (marker, _) in WHIRL_MARKERS.items():
+            sel = whirl[:, j] == w
+            if sel.any() and len(speed) <= 60:
+                ax.plot(speed[sel], freq[sel, j], marker, color=c, ms=3.5, ls="none")
     for w, (marker, label) in WHIRL_MARKERS.items():
-        sel = whirl == w
-        if sel.any():
-            ax.plot(np.broadcast_to(speed[:, None], freq.shape)[sel], freq[sel], marker,
-                    ls="none", ms=4, label=label)
+        if (whirl == w).any():
+            ax.plot([], [], marker, color="0.3", ls="none", ms=5, label=label)
     top = max(speed.max(), np.nanmax(freq) if np.isfinite(freq).any() else 0.0)
     ax.plot([0, top], [0, top], "k--", lw=1, label="synchronous (1x)")
     crit = group["critical_speeds"][()] if "critical_speeds" in group else []
     if len(crit):
         ax.plot(crit, crit, "rx", ms=10, mew=2, label="critical speeds")
         for c in crit:
-            ax.annotate(f"{c:.0f}", (c, c), textcoords="offset points", xytext=(6, -12),
-                        fontsize=8, color="r")
+            ax.annotate(f"{c:.0f} rad/s", (c, c), textcoords="offset points",
+                        xytext=(6, -12), fontsize=8, color="r")
     ax.set_xlim(speed.min(), speed.max())
     ax.set_ylim(0, np.nanmax(freq) * 1.05 if np.isfinite(freq).any() else 1.0)
+    ax.legend(fontsize=8, loc="upper left", ncol=2)
     return finish(fig, ax, group, out_dir, "campbell", "rotor speed [rad/s]",
                   "damped natural frequency [rad/s]",
-                  f"Campbell diagram: {group.name.strip('/')}")
+                  f"Campbell diagram (modes followed by shape): {group.name.strip('/')}",
+                  legend=None)
+
+
+def _marks(ax, group):
+    """Bearings (triangles under the axis) and disks (bars) at their axial positions."""
+    for x in (group["bearing_position"][()] if "bearing_position" in group else []):
+        ax.plot(x, -1.12, "^", color="tab:brown", ms=7, clip_on=False)
+    for x in (group["disk_position"][()] if "disk_position" in group else []):
+        ax.axvline(x, color="0.4", lw=2.5, alpha=0.35)
 
 
 def _mode_shapes(group, out_dir):
     plt = pyplot()
+    from matplotlib.lines import Line2D
     z = group["node_position"][()]
     shapes = group["mode_shape"][()]            # (speed, mode, node, 2) complex
     speed = group["speed"][()]
@@ -64,8 +81,8 @@ def _mode_shapes(group, out_dir):
     n_mode = min(shapes.shape[1], 8)
     cols = min(n_mode, 4)
     rows = -(-n_mode // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False,
-                             sharex=True)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.9 * rows + 0.8),
+                             squeeze=False, sharex=True, sharey=True)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for j in range(n_mode):
         ax = axes[j // cols][j % cols]
@@ -74,19 +91,29 @@ def _mode_shapes(group, out_dir):
             if not np.isfinite(s).all():
                 continue
             c = colors[i % len(colors)]
-            ax.plot(z, s[:, 0].real, "-", color=c, label=f"x, {speed[i]:.0f} rad/s")
-            ax.plot(z, s[:, 1].real, "--", color=c, label=f"y, {speed[i]:.0f} rad/s")
+            ax.plot(z, s[:, 0].real, "-", color=c)
+            ax.plot(z, s[:, 1].real, "--", color=c)
+        _marks(ax, group)
         ax.axhline(0.0, color="k", lw=0.5)
-        ax.set_title(f"mode {j + 1}: {freq[0, j]:.4g} rad/s", fontsize=9)
+        ax.set_ylim(-1.2, 1.2)
+        ax.set_title(f"mode {j + 1}: {freq[0, j]:.4g} rad/s at {speed[0]:.4g} rad/s",
+                     fontsize=9)
         ax.grid(True, alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("axial position [m]")
+    for row in axes:
+        row[0].set_ylabel("Re(shape) [-], max |x|,|y| = 1")
     for k in range(n_mode, rows * cols):
         axes[k // cols][k % cols].axis("off")
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle(f"mode shapes (real part, x solid, y dashed): {group.name.strip('/')}",
-                 fontsize=10)
-    fig.tight_layout()
+    handles = [Line2D([], [], color=colors[i % len(colors)], label=f"{s:.4g} rad/s")
+               for i, s in enumerate(speed)]
+    handles += [Line2D([], [], color="k", ls="-", label="x (horizontal)"),
+                Line2D([], [], color="k", ls="--", label="y (vertical)"),
+                Line2D([], [], color="tab:brown", marker="^", ls="none", label="bearing"),
+                Line2D([], [], color="0.4", lw=2.5, alpha=0.35, label="disk")]
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 7), fontsize=8)
+    fig.suptitle(f"mode shapes: {group.name.strip('/')}", fontsize=10)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     return save(fig, group, out_dir, "modeshapes")
 
 

@@ -38,13 +38,20 @@ def test_campbell_figure_content(campbell_file, tmp_path, monkeypatch):
         assert plotting.plot_group(f["other"], tmp_path) == []
     assert [p.name for p in paths] == ["mycase_camp_campbell.png", "mycase_camp_stability.png"]
     kind, fig = figs[0]
-    lines = {line.get_label(): line for line in fig.axes[0].get_lines()}
-    fwd, bwd, und = (lines[k] for k in ("forward whirl", "backward whirl",
-                                        "whirl undetermined"))
-    assert fwd.get_marker() == "^" and bwd.get_marker() == "v"
-    assert len(fwd.get_xdata()) == 10 and len(bwd.get_xdata()) == 10
-    assert len(und.get_xdata()) == 2                               # both modes at speed 0
-    np.testing.assert_allclose(fwd.get_ydata(), 300.0 + 0.05 * np.linspace(100, 1000, 10))
+    ax = fig.axes[0]
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    # one line per followed mode, through every speed
+    np.testing.assert_allclose(lines["mode 1"].get_ydata(), 300.0 - 0.05 * np.linspace(0, 1000, 11))
+    np.testing.assert_allclose(lines["mode 2"].get_ydata(), 300.0 + 0.05 * np.linspace(0, 1000, 11))
+    # whirl markers on each mode: forward (^) on mode 2 and backward (v) on mode 1 at
+    # the 10 spinning speeds, planar (o) on both at speed 0
+    marks = [(ln.get_marker(), len(ln.get_xdata()), ln.get_ydata()[-1])
+             for ln in ax.get_lines() if ln.get_linestyle() == "None" and len(ln.get_xdata())]
+    assert sorted(marks) == sorted([("^", 10, 350.0), ("v", 10, 250.0), ("o", 1, 300.0),
+                                    ("o", 1, 300.0), ("x", 1, 300.0 / 0.95)])
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert {"mode 1", "mode 2", "forward whirl", "backward whirl", "planar (no whirl)",
+            "synchronous (1x)", "critical speeds"} <= set(legend)
     crit = lines["critical speeds"]
     np.testing.assert_allclose(crit.get_xdata(), [300.0 / 0.95])
     np.testing.assert_allclose(crit.get_ydata(), [300.0 / 0.95])   # on the 1x line
