@@ -19,7 +19,7 @@ attribute of the two result files:
   which varies from run to run even with ``--jobs 1``.
 
 Prints one line per case (datasets compared, bit-identical, largest relative difference)
-and every mismatch; exits 1 if any. Cases: the quickstart, the thesis bearing, and the
+and every mismatch; exits 1 if any. Cases: the linear-bearing rotor, the thesis bearing, and the
 ``branches_d02`` continuation of Fig 4.3.1 (about 25 s per revision on 2 cores).
 """
 from __future__ import annotations
@@ -38,7 +38,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = "0c7489e"           # the last commit before the layout of issue 11
-CASES = [("cases/quickstart.yaml", []), ("cases/thesis_bearing.yaml", []),
+CASES = [("cases/rotor_linear_bearings.yaml", []), ("cases/thesis_bearing.yaml", []),
          ("cases/thesis_stability_fig431.yaml", ["--only", "branches_d02"])]
 VOLATILE = {"created", "elapsed", "wall_time"}
 

@@ -9,14 +9,14 @@ Conventions (all public interfaces):
 - Arrays on branches are ordered (point, time, state); modal results (speed, mode).
 
 Public API: ``load_case``, ``parse_case``, ``CaseError`` (gfb_casadi.case), ``run_case``
-(gfb_casadi.run), ``read_results`` (gfb_casadi.io.results). They are
+(gfb_casadi.run), ``read_results`` (gfb_casadi.reading). They are
 imported on first use, so ``import gfb_casadi.continuation`` stays light.
 """
 
 __version__ = "0.1.0"
 
 _API = {"load_case": "case", "parse_case": "case", "CaseError": "case",
-        "run_case": "run", "read_results": "io.results"}
+        "run_case": "run", "read_results": "reading"}
 
 __all__ = sorted(_API) + ["__version__"]
 

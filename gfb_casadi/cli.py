@@ -156,8 +156,8 @@ def _export(args) -> int:
     from gfb_casadi.case import load_case
     from gfb_casadi.io.export import ExportError, export_case
     case = load_case(args.case)
-    say = None if args.quiet else (lambda msg: print(f"[{case.name}] {msg}",
-                                                     file=sys.stderr, flush=True))
+    from gfb_casadi.progress import LOGGER
+    say = None if args.quiet else (lambda msg: LOGGER.info("[%s] %s", case.name, msg))
     try:
         report = export_case(case, args.out, force=args.force, progress=say,
                              prefix=args.prefix)
@@ -197,6 +197,8 @@ def main(argv=None) -> int:
         return _error(str(err))
     except SystemExit as err:   # --help, --version
         return int(err.code or 0)
+    from gfb_casadi import progress
+    progress.configure(quiet=bool(getattr(args, "quiet", False)))
     try:
         return COMMANDS[args.command](args)
     except CaseError as err:

@@ -46,7 +46,9 @@ def attach_scales(group: h5py.Group) -> int:
     n = 0
     for name, ds in datasets.items():
         for axis, label in enumerate(dims_of(ds)):
-            scale = datasets.get(label, datasets.get(f"{label}_names"))
+            scale = datasets.get(label)
+            if scale is None or scale.ndim != 1:           # e.g. 'state' is the data
+                scale = datasets.get(f"{label}_names")
             if (scale is None or scale.ndim != 1 or scale.shape[0] != ds.shape[axis]
                     or scale == ds or ds.is_scale):
                 continue

@@ -25,6 +25,7 @@ import numpy as np
 
 from gfb_casadi.analysis import AnalysisFailed
 from gfb_casadi.case import Case, CaseError, build
+from gfb_casadi.progress import LOGGER, Progress
 
 RUNNERS = {
     "modal": "gfb_casadi.analysis.rotordynamics:run_modal",
@@ -63,17 +64,33 @@ class RunContext:
         self._rotor = None
         self._reduced = None
         self._coefficients = {}
+        self._progress = {}            # analysis name -> Progress of its points
 
     # -- messages
     def log(self, msg: str) -> None:
-        """A progress line on stderr (silenced by --quiet)."""
+        """``[case] msg`` at INFO on the ``gfb_casadi`` logger (none with --quiet)."""
         if not self.quiet:
-            print(f"[{self.case.name}] {msg}", file=sys.stderr, flush=True)
+            LOGGER.info("[%s] %s", self.case.name, msg)
 
     def progress(self, name: str, k: int, n: int, detail: str = "") -> None:
-        """``name: point k of n`` (k from 1), at most about 10 lines per analysis."""
-        if k == 1 or k == n or k % max(1, n // 10) == 0:
-            self.log(f"{name}: point {k} of {n}" + (f" ({detail})" if detail else ""))
+        """Point k (from 1) of n of analysis ``name`` done: ``name: point k of n
+        (detail); 12 s elapsed, about 40 s left`` (a bar on a terminal, else a line
+        at most every 10 s and at the end; :class:`gfb_casadi.progress.Progress`)."""
+        if self.quiet:
+            return
+        p = self._progress.get(name)
+        if p is None or k == 1:
+            p = self._progress[name] = Progress(
+                f"[{self.case.name}] {name}", n, "point",
+                emit=lambda line: LOGGER.info("%s", line))
+        p.update(k, f"point {k} of {n}" + (f" ({detail})" if detail else ""))
+
+    def sweep_progress(self, label: str, n: int) -> Progress | None:
+        """A Progress over the ``n`` jobs of a sweep (None with --quiet)."""
+        if self.quiet:
+            return None
+        return Progress(f"[{self.case.name}] {label}", n, "job", every=0.0,
+                        emit=lambda line: LOGGER.info("%s", line))
 
     # -- the run's records
     def results(self, name: str):

@@ -16,8 +16,10 @@ FORBIDDEN = {
     "case": {"analysis", "run", "cli", "plotting", "io", "continuation"},
     "io": {"run", "cli", "plotting"},
     "plotting": {"analysis", "run", "cli", "case", "models", "continuation"},
+    "reading": {"run", "cli", "analysis", "models", "continuation"},
 }
-MAY_IMPORT_PLOTTING = {"analysis", "run", "cli", "plotting"}
+# reading.py: read_results, the user's objects with .plot(), a front end like run.py
+MAY_IMPORT_PLOTTING = {"analysis", "run", "cli", "plotting", "reading"}
 
 
 def layer_of(path: Path) -> str:
@@ -69,7 +71,7 @@ def test_layer_rules(path):
         assert target not in FORBIDDEN.get(layer, ()), \
             f"{layer} must not import {target}: {module}"
         if target == "plotting":
-            assert layer in MAY_IMPORT_PLOTTING, f"only analysis, run, cli draw: {module}"
+            assert layer in MAY_IMPORT_PLOTTING, f"only analysis, run, cli, reading draw: {module}"
         private = [n for n in names if n.startswith("_") and n != "__version__"]
         assert not private, f"imports private names {private} of {module}"
 

@@ -8,8 +8,9 @@ order of damped frequency, followed from speed to speed by eigenvector continuit
   shapes, one to one (``scipy.optimize.linear_sum_assignment`` on the MAC matrix), among
   twice as many candidate modes as are followed, so that a mode is found when its
   frequency rank changes.
-- Refinement: where a match is ambiguous (best MAC below ``MAC_CLEAR``, or another
-  candidate within ``MAC_GAP`` of it) the speed step is halved and the modes followed
+- Refinement: where a match is ambiguous (best MAC below ``MAC_CLEAR``, or its distance
+  ``1 - MAC`` not at least 4 times (``1 / GAP_RATIO``) smaller than the next candidate's)
+  the speed step is halved and the modes followed
   through the midpoint, up to ``MAX_HALVINGS`` times. Modes of distinct shapes that cross
   in frequency (a forward and a backward mode) are told apart by their shapes and cross;
   a veering (two modes exchanging their shapes over a speed interval) is resolved into
@@ -33,7 +34,8 @@ from scipy.optimize import brentq, linear_sum_assignment
 from gfb_casadi.analysis import modal
 
 MAC_CLEAR = 0.9        # a match at least this good ...
-MAC_GAP = 0.2          # ... and this much better than the next candidate is unambiguous
+GAP_RATIO = 0.25       # ... and with 1 - MAC at most this fraction of the next
+                       # candidate's 1 - MAC is unambiguous
 MAC_LOST = 0.5         # below this after refinement: the mode is lost
 MAX_HALVINGS = 8       # of one speed step (1/256 of it at most)
 
@@ -120,7 +122,10 @@ def _match(shapes: np.ndarray, b: _Modes):
     for j in range(n_follow):
         others = np.delete(m[j], index[j]) if index[j] >= 0 else m[j]
         runner_up = others.max(initial=0.0)
-        ambiguous |= best[j] < MAC_CLEAR or runner_up > best[j] - MAC_GAP
+        # distinct modes of similar shapes (MAC 0.9 between the two bearing modes of a
+        # gas-bearing rotor) are told apart by the best match staying close to 1: the
+        # step is ambiguous only when the best match is not clearly closer than the next
+        ambiguous |= best[j] < MAC_CLEAR or 1.0 - best[j] > GAP_RATIO * (1.0 - runner_up)
     lost = best < MAC_LOST
     index[lost] = -1
     return index, best, ambiguous

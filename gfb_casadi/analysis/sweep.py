@@ -26,6 +26,8 @@ import traceback
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Sequence
 
+from gfb_casadi.progress import Progress
+
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1", "OMP_WAIT_POLICY": "passive"}
 
@@ -126,17 +128,22 @@ def make_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[cf.Ex
 
 def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
               labels: Sequence[str] | None = None, executor: cf.Executor | None = None,
-              progress: Callable[[str], None] | None = None,
-              on_done: Callable[[JobOutcome], None] | None = None) -> list[JobOutcome]:
+              progress=None,
+              on_done: Callable[[JobOutcome], None] | None = None,
+              verdict: Callable[[Any], str | None] | None = None) -> list[JobOutcome]:
     """Map ``func`` over ``job_args`` on ``executor`` and gather the outcomes.
 
     func: a picklable (module-level) function of one argument.
     job_args: one argument per job.
     labels: one short label per job (default ``job 0``, ``job 1``, ...).
     executor: from :func:`make_executor` (default: serial, in this process).
-    progress: called with one line after each job ends (``sweep 3/10: <label> done``).
+    progress: after each job ends, a :class:`gfb_casadi.progress.Progress` over the
+    jobs is updated, or a callable(str) called with one line (``sweep: 3/10 <label>
+    done; 12 s elapsed, about 28 s left``).
     on_done: called in this process with each JobOutcome as it ends, in completion
     order (for example to write it to a file at once, so an interrupted sweep keeps it).
+    verdict: value -> None for a job that did its work, or why not (a job that returned
+    normally with a result saying it failed is reported FAILED too).
 
     Returns the outcomes in the order of ``job_args``.
     """
@@ -146,15 +153,20 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     executor = executor if executor is not None else _SerialExecutor()
     outcomes: list[JobOutcome | None] = [None] * len(job_args)
     n_failed = 0
+    if progress is not None and not hasattr(progress, "update"):
+        progress = Progress("sweep", len(job_args), "job", emit=progress, bar=False,
+                            every=0.0)
     for done, (k, outcome) in enumerate(_completed(executor, func, job_args, labels), 1):
         outcomes[k] = outcome
-        n_failed += not outcome.success
+        why = outcome.error if not outcome.success else (
+            verdict(outcome.value) if verdict is not None else None)
+        n_failed += why is not None
         if on_done is not None:
             on_done(outcome)
         if progress is not None:
-            state = "done" if outcome.success else f"FAILED ({outcome.error})"
+            state = "done" if why is None else f"FAILED ({why})"
             tail = f", {n_failed} failed so far" if n_failed else ""
-            progress(f"sweep {done}/{len(job_args)}: {outcome.label} {state}{tail}")
+            progress.update(done, f"{done}/{len(job_args)} {outcome.label} {state}{tail}")
     return outcomes  # type: ignore[return-value]
 
 

@@ -29,6 +29,7 @@ class _Continuation:
         self.problem, self.bvp, self.z, self.t, self.ds = problem, bvp, z, t, ds
         self.settings, self.bounds, self.writer, self.branch = settings, bounds, writer, branch
         self.progress = progress
+        self.on_point = None            # callable(index, free parameter) per point
         self.auto = not problem.forced
         self.F = None
         self.chord_iterations = self.newton_iterations = 0
@@ -49,6 +50,8 @@ class _Continuation:
         if self.writer is not None:
             self.writer.append(point)
         append_point(self.branch, point)
+        if self.on_point is not None:
+            self.on_point(len(self.branch) - 1, float(point["parameter"]))
         return len(self.branch) - 1
 
     def special(self, kind, index, orbit):
@@ -191,13 +194,14 @@ class _Continuation:
 def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
                       path=None, ds_min=1e-6, ds_max=None, tol=1e-9, max_iter=8,
                       adapt_every=0, max_period=None, locate=True, progress=None,
-                      linear_solver="auto", stop_on_loss=False):
+                      linear_solver="auto", stop_on_loss=False, on_point=None):
     """Continue the periodic ``orbit`` of ``problem`` in parameter ``free``.
 
     ds: first step (its sign sets the direction of the free parameter); max_steps: the
     most points; bounds: {name: (lo, hi)}; path: HDF5 file path or h5py Group (the
     analysis group) to append every point to; progress: callable(str) for progress
-    lines; the other keywords are the fields of :class:`ContinuationSettings` (ds_max
+    lines; on_point: callable(index, value of ``free``) after each point is recorded
+    (a progress bar, an estimate of the time left); the other keywords are the fields of :class:`ContinuationSettings` (ds_max
     default 10 |ds|). Returns a Branch whose ``stop_reason`` says why it ended (also
     stored in the file).
     """
@@ -233,6 +237,7 @@ def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
     branch = empty_branch(free, problem.state_names, problem.param_names, attrs,
                           n_time, n, z.size, problem.param_units)
     cont = _Continuation(problem, bvp, z, t, ds, st, bounds, writer, branch, progress)
+    cont.on_point = on_point
     cont.F, F0 = F0, None           # only cont holds it: its arrays are large
     cont.record(orbit, t, 0.0)
     return _finish(cont, 0 if start_error else max_steps, orbit, start_error)

@@ -239,6 +239,7 @@ class BranchWriter:
         ds.attrs["description"] = ("located special points: index of the point, kind, "
                                    f"parameter ({units_of['parameter']}), period (s), "
                                    "multipliers")
+        nexus.label_dims(ds, ["special_point"])
         for key, value in settings.items():
             g.attrs[key] = value
         g.attrs["free"] = free

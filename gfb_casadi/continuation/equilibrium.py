@@ -124,12 +124,30 @@ class _EqSystem:
 
 def continue_equilibrium(problem, y0, params, free, ds=0.01, max_steps=100, bounds=None,
                          ds_min=1e-8, ds_max=None, tol=1e-10, progress=None,
-                         locate=True) -> EquilibriumBranch:
+                         locate=True, path=None) -> EquilibriumBranch:
     """Continue the equilibrium near ``y0`` (n,) in parameter ``free``.
 
     params: {name: value}; ds: first step, its sign the direction of ``free``;
     bounds: {name: (lo, hi)}. Folds and Hopf points are detected and located.
+    path: HDF5 file path or h5py Group to write the branch to when it ends (also when
+    stopped by an exception), as ``equilibria/<k>`` (:mod:`.equilibrium_store`).
     """
+    held = []                           # the branch so far, also if an exception stops it
+    try:
+        return _continue(problem, y0, params, free, ds, max_steps, bounds, ds_min, ds_max,
+                         tol, progress, locate, held)
+    except BaseException as exc:
+        if held and not held[0].stop_reason:
+            held[0].stop_reason = f"stopped by an exception: {exc!r}"
+        raise
+    finally:
+        if path is not None and held:
+            from .equilibrium_store import write_equilibrium
+            write_equilibrium(path, held[0], problem.param_units, problem.state_names)
+
+
+def _continue(problem, y0, params, free, ds, max_steps, bounds, ds_min, ds_max, tol,
+              progress, locate, held) -> EquilibriumBranch:
     if problem.forced:
         raise ValueError("equilibria need an autonomous problem")
     sysm = _EqSystem(problem, problem.param_vector(params), free)
@@ -143,6 +161,7 @@ def continue_equilibrium(problem, y0, params, free, ds=0.01, max_steps=100, boun
     br = EquilibriumBranch(free, np.zeros(0), np.zeros((0, problem.n)),
                            np.zeros((0, problem.n_p)), np.zeros((0, problem.n), complex),
                            np.zeros(0, bool), [], list(problem.param_names))
+    held.append(br)
     if not ok:
         br.stop_reason = "initial equilibrium did not converge"
         return br

@@ -31,7 +31,7 @@ def write_dataset(group: h5py.Group, name: str, data, units: str, description: s
     units: SI unit string ("m", "rad/s", "N/m", "1" for dimensionless).
     dims: a label per axis (HDF5 dimension labels); a label that names a 1-D dataset of
         the same group (a coordinate) gets it attached as the axis's scale by
-        ``finish_group``.
+        ``finish_group``. Default for 1-D data: its own name (a list of values).
     Extra keyword arguments become further attributes.
     """
     arr = np.asarray(data)
@@ -40,6 +40,8 @@ def write_dataset(group: h5py.Group, name: str, data, units: str, description: s
     ds = group.create_dataset(name, data=arr, fletcher32=checksummed(arr))
     ds.attrs["units"] = units
     ds.attrs["description"] = description
+    if dims is None and arr.ndim == 1:
+        dims = [name]
     if dims is not None:
         if arr.ndim != len(dims):
             raise ValueError(f"{name}: {arr.ndim}-D data but dims {list(dims)}")

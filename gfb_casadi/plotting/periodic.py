@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 from .common import finish, pyplot, save
 
@@ -62,7 +63,8 @@ def plot_continuation(group, out_dir) -> list:
     n = len(keys)
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.3 * rows), squeeze=False)
+    size = (7.5, 4.8) if n == 1 else (4.4 * cols, 3.4 * rows + 0.4)
+    fig, axes = plt.subplots(rows, cols, figsize=size, squeeze=False)
     for ax, key in zip(axes.ravel(), keys):
         g = group["branches"][key]
         speed = g["parameter"][()]
@@ -84,11 +86,13 @@ def plot_continuation(group, out_dir) -> list:
         ax.set_title(_title(g), fontsize=9)
         ax.set_xlabel("rotor speed [rad/s]")
         ax.set_ylabel(f"{name} max / min [µm]")
+        ax.xaxis.set_major_locator(MaxNLocator(5))
         ax.grid(alpha=0.3)
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
-    fig.suptitle("periodic orbits: filled stable, open unstable; NS Neimark-Sacker, "
-                 "PD period doubling, LP fold, BP branch point", fontsize=9)
+    fig.suptitle(f"periodic orbits of {group.name.strip('/')}: filled stable, open unstable\n"
+                 "NS Neimark-Sacker, PD period doubling, LP fold, BP branch point",
+                 fontsize=9)
     fig.tight_layout()
     return [save(fig, group, out_dir, "branches"), _plot_multipliers(group, keys, out_dir)]
 

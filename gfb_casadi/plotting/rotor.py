@@ -34,7 +34,7 @@ def _campbell_figure(group, out_dir):
     speed = group["speed"][()]
     freq = group["damped_frequency"][()]
     whirl = group["whirl"][()]
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, ax = plt.subplots(figsize=(9.0, 5))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for j in range(freq.shape[1]):
         c = colors[j % len(colors)]
@@ -56,7 +56,7 @@ def _campbell_figure(group, out_dir):
                         xytext=(6, -12), fontsize=8, color="r")
     ax.set_xlim(speed.min(), speed.max())
     ax.set_ylim(0, np.nanmax(freq) * 1.05 if np.isfinite(freq).any() else 1.0)
-    ax.legend(fontsize=8, loc="upper left", ncol=2)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return finish(fig, ax, group, out_dir, "campbell", "rotor speed [rad/s]",
                   "damped natural frequency [rad/s]",
                   f"Campbell diagram (modes followed by shape): {group.name.strip('/')}",

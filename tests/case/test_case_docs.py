@@ -58,7 +58,7 @@ def test_shipped_cases_are_valid_for_the_json_schema(path):
     jsonschema.validate(data, SCHEMA)
 
 
-QUICK = ROOT / "cases" / "quickstart.yaml"
+QUICK = ROOT / "cases" / "rotor_linear_bearings.yaml"
 
 
 @pytest.mark.parametrize("change,path", [

@@ -7,11 +7,11 @@ import yaml
 
 from gfb_casadi import cli
 
-QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
+LINEAR_CASE = Path(__file__).resolve().parents[2] / "cases" / "rotor_linear_bearings.yaml"
 
 
 def base():
-    return yaml.safe_load(QUICKSTART.read_text())
+    return yaml.safe_load(LINEAR_CASE.read_text())
 
 
 def edit(fn):
@@ -45,7 +45,7 @@ def add_analysis(spec):
     return edit(lambda d: d["analyses"].append(spec))
 
 
-SYNTAX_ERROR = QUICKSTART.read_text().replace("  shaft:", "  shaft: [unclosed", 1)
+SYNTAX_ERROR = LINEAR_CASE.read_text().replace("  shaft:", "  shaft: [unclosed", 1)
 
 CASES = {
     "unknown key": (rename_key(["rotor", "shaft", 0], "length", "lenght"),
@@ -95,7 +95,7 @@ CASES = {
     "disk by mass and geometry": (setter(["rotor", "disks", 0, "width"], 0.02),
                                   "rotor.disks[0].width: give a disk either by mass"),
     "YAML syntax error": (lambda: SYNTAX_ERROR, ".yaml, line "),
-    "duplicate YAML key": (lambda: QUICKSTART.read_text().replace(
+    "duplicate YAML key": (lambda: LINEAR_CASE.read_text().replace(
         "  gravity: 9.81", "  gravity: 9.81\n  gravity: 0.0"), "duplicate key 'gravity'"),
 }
 
@@ -155,7 +155,7 @@ def test_validate_reports_the_same_error(tmp_path, capsys):
 
 
 def test_only_unknown_name(tmp_path, capsys):
-    code = cli.main(["run", str(QUICKSTART), "--out", str(tmp_path / "o"), "--only", "mode"])
+    code = cli.main(["run", str(LINEAR_CASE), "--out", str(tmp_path / "o"), "--only", "mode"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
     assert err[0].startswith("error: --only: no analysis named 'mode'")

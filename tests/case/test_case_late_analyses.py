@@ -15,9 +15,9 @@ from gfb_casadi.case.schema.analyses import ANALYSIS_SPECS
 
 ROOT = Path(__file__).resolve().parents[2]
 CASES = sorted((ROOT / "cases").glob("*.yaml"))
-QUICKSTART = ROOT / "cases" / "quickstart.yaml"
+LINEAR_CASE = ROOT / "cases" / "rotor_linear_bearings.yaml"
 
-# One valid analysis of each type on the quickstart rotor (bearings left, right; nodes 0..10)
+# One valid analysis of each type on the linear-bearing rotor of cases/rotor_linear_bearings.yaml (bearings left, right; nodes 0..10)
 VALID = {
     "equilibrium": {"name": "eq", "type": "equilibrium", "speeds": [100.0, 200.0],
                     "modes": 4, "bearing_model": "reduced", "whirl_frequencies": [100.0],
@@ -48,7 +48,7 @@ TYPOS = [("equilibrium", "speeds", "sepeds"), ("equilibrium", "compare_linear", 
 
 
 def case_text(analysis):
-    d = yaml.safe_load(QUICKSTART.read_text())
+    d = yaml.safe_load(LINEAR_CASE.read_text())
     d["analyses"].append(analysis)
     return yaml.safe_dump(d, sort_keys=False)
 
@@ -238,7 +238,7 @@ def test_bad_value_one_line_error(label, tmp_path, capsys):
 
 
 def test_referenced_analysis_must_come_first():
-    d = yaml.safe_load(QUICKSTART.read_text())
+    d = yaml.safe_load(LINEAR_CASE.read_text())
     d["analyses"].insert(0, copy.deepcopy(VALID["stability_map"]))
     with pytest.raises(CaseError, match=r"^analyses\[0\]\.campbell: no analysis named "
                                         r"'campbell' before this one"):

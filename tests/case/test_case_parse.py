@@ -7,7 +7,7 @@ import pytest
 
 from gfb_casadi.case import CaseError, load_case, parse_case
 
-QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
+LINEAR_CASE = Path(__file__).resolve().parents[2] / "cases" / "rotor_linear_bearings.yaml"
 
 BEARING_ALONE = """
 name: thesis_bearing
@@ -28,10 +28,10 @@ analyses:
 """
 
 
-def test_quickstart_mirrors_yaml():
-    case = load_case(QUICKSTART)
+def test_linear_bearing_case_mirrors_yaml():
+    case = load_case(LINEAR_CASE)
     r = case.rotor
-    assert case.name == "quickstart"
+    assert case.name == "rotor_linear_bearings"
     assert r.shaft[0].length == 0.5 and r.shaft[0].elements == 5
     assert r.shaft[0].material.youngs_modulus == 211.0e9     # resolved, 1.0e9 is a float
     assert r.shaft[0].stiffness_outer_diameter is None and r.shaft[0].shear_factor is None
@@ -44,13 +44,13 @@ def test_quickstart_mirrors_yaml():
     assert case.analyses[0].speeds == (0.0, 500.0, 1000.0)
     assert case.analyses[1].speed_range == (0.0, 2000.0)
     assert case.analyses[2].iso_grade == 2.5 and case.analyses[2].output_nodes == (0, 3, 7, 10)
-    assert case.text == QUICKSTART.read_text()
+    assert case.text == LINEAR_CASE.read_text()
     with pytest.raises(Exception):
         case.name = "other"                                   # frozen
 
 
 def test_disk_from_geometry_mass_and_inertia():
-    d = load_case(QUICKSTART).rotor.disks[1]        # do 0.25, di 0.05, w 0.04, steel
+    d = load_case(LINEAR_CASE).rotor.disks[1]        # do 0.25, di 0.05, w 0.04, steel
     volume = math.pi * (0.125 ** 2 - 0.025 ** 2) * 0.04
     mass = 7810.0 * volume
     assert d.mass == pytest.approx(mass, rel=1e-12)
@@ -151,7 +151,7 @@ analyses: [{name: m, type: modal, speeds: [0]}]
 
 
 def test_periodic_analysis_keys_and_defaults():
-    text = QUICKSTART.read_text() + (
+    text = LINEAR_CASE.read_text() + (
         "  - {name: cont, type: continuation, speed_range: [10.0, 100.0], ds: 10.0,\n"
         "     excitation_frequencies: [50.0], outputs: [bearing.left.x, rotor.node3.y],\n"
         "     modulation: {delta_k: 0.5, right: {phase_c: [[0, 1], [1, 0]]}},\n"

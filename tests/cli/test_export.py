@@ -25,7 +25,7 @@ from gfb_casadi.io.export import PARAM_NAMES, ExportError, export_case
 from gfb_casadi.run import RunContext
 
 ROOT = Path(__file__).resolve().parents[2]
-QUICKSTART = ROOT / "cases" / "quickstart.yaml"
+LINEAR_CASE = ROOT / "cases" / "rotor_linear_bearings.yaml"
 CLEAN_ENV = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "LC_ALL": "C"}
 STD_HEADERS = {"math.h", "stdio.h", "stdlib.h", "string.h"}
 
@@ -186,9 +186,9 @@ def parse_example(text: str, n: int, n_p: int):
 # --------------------------------------------------------------------------- fixtures
 
 @pytest.fixture(scope="module")
-def quickstart_export(tmp_path_factory):
-    out = tmp_path_factory.mktemp("export") / "quickstart"
-    case = load_case(QUICKSTART)
+def linear_case_export(tmp_path_factory):
+    out = tmp_path_factory.mktemp("export") / "rotor_linear_bearings"
+    case = load_case(LINEAR_CASE)
     report = export_case(case, out)
     make(out)
     model = json.loads((out / "gfb_model.json").read_text())
@@ -197,8 +197,8 @@ def quickstart_export(tmp_path_factory):
 
 # --------------------------------------------------------------------------- tests
 
-def test_example_program_matches_python(quickstart_export):
-    out, case, report, model = quickstart_export
+def test_example_program_matches_python(linear_case_export):
+    out, case, report, model = linear_case_export
     system = python_system(case)
     n = system.n_state
     # plain C: only standard headers, built by the Makefile with cc, run without Python
@@ -226,8 +226,8 @@ def test_example_program_matches_python(quickstart_export):
     assert np.max(np.abs(jp[:, 3])) > 0                     # the load enters
 
 
-def test_ctypes_library_matches_python(quickstart_export):
-    out, case, report, model = quickstart_export
+def test_ctypes_library_matches_python(linear_case_export):
+    out, case, report, model = linear_case_export
     system = python_system(case)
     n = system.n_state
     lib = CLib(out / "libgfb_model.so")
@@ -330,7 +330,7 @@ def test_collocation_residual_of_one_interval(tmp_path):
 
 
 def test_bad_output_directories(tmp_path):
-    case = load_case(QUICKSTART)
+    case = load_case(LINEAR_CASE)
     full = tmp_path / "full"
     full.mkdir()
     (full / "keep.txt").write_text("user data")
@@ -362,7 +362,7 @@ def test_force_overwrites_and_files_are_relocatable(tmp_path):
     out.mkdir()
     (out / "README.md").write_text("old")
     (out / "keep.txt").write_text("user data")
-    report = export_case(load_case(QUICKSTART), out, force=True)
+    report = export_case(load_case(LINEAR_CASE), out, force=True)
     assert (out / "keep.txt").read_text() == "user data"
     readme = (out / "README.md").read_text()
     model = json.loads((out / "gfb_model.json").read_text())
@@ -379,10 +379,10 @@ def test_force_overwrites_and_files_are_relocatable(tmp_path):
 
 def test_cli_export(tmp_path, capsys):
     out = tmp_path / "cli"
-    assert cli.main(["export", str(QUICKSTART), "--out", str(out)]) == 0
+    assert cli.main(["export", str(LINEAR_CASE), "--out", str(out)]) == 0
     assert (out / "gfb_model.c").is_file() and (out / "Makefile").is_file()
     capsys.readouterr()
-    assert cli.main(["export", str(QUICKSTART), "--out", str(out)]) == 2
+    assert cli.main(["export", str(LINEAR_CASE), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "not empty" in err and len(err.splitlines()) == 1
-    assert cli.main(["export", str(QUICKSTART), "--out", str(out), "--force"]) == 0
+    assert cli.main(["export", str(LINEAR_CASE), "--out", str(out), "--force"]) == 0

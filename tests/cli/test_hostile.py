@@ -16,7 +16,7 @@ import pytest
 from gfb_casadi import cli, codegen
 
 ROOT = Path(__file__).resolve().parents[2]
-QUICKSTART = ROOT / "cases" / "quickstart.yaml"
+LINEAR_CASE = ROOT / "cases" / "rotor_linear_bearings.yaml"
 BEARING = ROOT / "cases" / "thesis_bearing.yaml"
 
 
@@ -93,7 +93,7 @@ def test_a_cache_directory_others_can_write_is_not_used(tmp_path, monkeypatch):
 # ---------------------------------------------------------------- finding 4: limits
 def _quick(**changes):
     import yaml
-    d = yaml.safe_load(QUICKSTART.read_text().replace("1.0e7", "10000000.0")
+    d = yaml.safe_load(LINEAR_CASE.read_text().replace("1.0e7", "10000000.0")
                        .replace("1.2e7", "12000000.0").replace("1.0e3", "1000.0")
                        .replace("211.0e9", "211000000000.0").replace("81.2e9", "81200000000.0"))
     for path, value in changes.items():
@@ -127,7 +127,7 @@ def test_mesh_cells_say_what_they_would_cost(tmp_path, capsys):
 
 
 def test_ntst_below_two_is_refused(tmp_path, capsys):
-    text = QUICKSTART.read_text() + (
+    text = LINEAR_CASE.read_text() + (
         "  - {name: c, type: continuation, speed_range: [10.0, 100.0], ntst: 1,\n"
         "     excitation_frequencies: [50.0]}\n")
     assert "ntst: must be >= 2" in one_error(capsys, 2, ["validate", case_file(tmp_path, text)])
@@ -160,7 +160,7 @@ def test_yaml_bombs_are_refused_quickly(tmp_path, text, expected):
 
 def test_a_huge_case_file_is_refused_before_it_is_read(tmp_path):
     path = tmp_path / "big.yaml"
-    path.write_text(QUICKSTART.read_text() + "#" * (50 << 20))
+    path.write_text(LINEAR_CASE.read_text() + "#" * (50 << 20))
     proc, seconds = _bounded_run(["validate", str(path)])
     assert proc.returncode == 2 and "at most 1048576" in proc.stderr and seconds < 20
 
@@ -177,7 +177,7 @@ def test_infinite_coefficients_fail_naming_the_quantity(tmp_path, capsys):
 
 
 def test_a_branch_short_of_its_speed_range_is_a_failure(tmp_path, capsys):
-    text = QUICKSTART.read_text() + (
+    text = LINEAR_CASE.read_text() + (
         "  - {name: c, type: continuation, speed_range: [100.0, 2000.0], max_steps: 2,\n"
         "     excitation_frequencies: [300.0], ntst: 10, ncol: 3}\n")
     line = one_error(capsys, 1, ["run", case_file(tmp_path, text), "--out",
@@ -187,13 +187,13 @@ def test_a_branch_short_of_its_speed_range_is_a_failure(tmp_path, capsys):
 
 # ---------------------------------------------------------------- findings 6-7: paths
 def test_an_output_directory_that_cannot_be_made(capsys):
-    line = one_error(capsys, 2, ["run", str(QUICKSTART), "--out", "/proc/no/such/dir"])
+    line = one_error(capsys, 2, ["run", str(LINEAR_CASE), "--out", "/proc/no/such/dir"])
     assert line.startswith("error: --out: cannot create the output directory")
 
 
 def test_a_directory_at_the_result_path(tmp_path, capsys):
-    (tmp_path / "quickstart.h5").mkdir()
-    assert "is a directory" in one_error(capsys, 2, ["run", str(QUICKSTART), "--out",
+    (tmp_path / "rotor_linear_bearings.h5").mkdir()
+    assert "is a directory" in one_error(capsys, 2, ["run", str(LINEAR_CASE), "--out",
                                                      str(tmp_path)])
 
 
@@ -202,20 +202,20 @@ def test_a_symlink_at_the_result_path_is_not_written_through(tmp_path, capsys):
     outside.write_bytes(b"not yours")
     out = tmp_path / "out"
     out.mkdir()
-    (out / "quickstart.h5").symlink_to(outside)
-    assert "symbolic link" in one_error(capsys, 2, ["run", str(QUICKSTART), "--out",
+    (out / "rotor_linear_bearings.h5").symlink_to(outside)
+    assert "symbolic link" in one_error(capsys, 2, ["run", str(LINEAR_CASE), "--out",
                                                     str(out), "--only", "modes"])
-    assert cli.main(["run", str(QUICKSTART), "--out", str(out), "--only", "modes",
+    assert cli.main(["run", str(LINEAR_CASE), "--out", str(out), "--only", "modes",
                      "--quiet", "--no-plots", "--force"]) == 0
     assert outside.read_bytes() == b"not yours"
-    assert not (out / "quickstart.h5").is_symlink()
+    assert not (out / "rotor_linear_bearings.h5").is_symlink()
 
 
 def test_a_foreign_file_at_the_result_path_needs_force(tmp_path, capsys):
-    (tmp_path / "quickstart.h5").write_text("my notes")
+    (tmp_path / "rotor_linear_bearings.h5").write_text("my notes")
     assert "not a gfb_casadi result file" in one_error(
-        capsys, 2, ["run", str(QUICKSTART), "--out", str(tmp_path), "--only", "modes"])
-    assert (tmp_path / "quickstart.h5").read_text() == "my notes"
+        capsys, 2, ["run", str(LINEAR_CASE), "--out", str(tmp_path), "--only", "modes"])
+    assert (tmp_path / "rotor_linear_bearings.h5").read_text() == "my notes"
 
 
 def test_export_force_replaces_a_symlink_and_spares_its_target(tmp_path, capsys):
@@ -236,12 +236,12 @@ def test_export_force_replaces_a_symlink_and_spares_its_target(tmp_path, capsys)
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
     out = tmp_path_factory.mktemp("res")
-    assert cli.main(["run", str(QUICKSTART), "--out", str(out), "--quiet", "--no-plots"]) == 0
-    return out / "quickstart.h5"
+    assert cli.main(["run", str(LINEAR_CASE), "--out", str(out), "--quiet", "--no-plots"]) == 0
+    return out / "rotor_linear_bearings.h5"
 
 
 def test_damaged_data_is_reported_not_plotted(result, tmp_path, capsys):
-    bad = tmp_path / "quickstart.h5"
+    bad = tmp_path / "rotor_linear_bearings.h5"
     bad.write_bytes(result.read_bytes())
     with h5py.File(bad, "r") as f:
         offset = f["campbell/damped_frequency"].id.get_chunk_info(0).byte_offset

@@ -15,7 +15,7 @@ from gfb_casadi.analysis import modal
 from gfb_casadi.analysis.campbell import campbell
 from gfb_casadi.models.rotor import reduction
 
-QUICKSTART = Path(__file__).resolve().parents[2] / "cases" / "quickstart.yaml"
+LINEAR_CASE = Path(__file__).resolve().parents[2] / "cases" / "rotor_linear_bearings.yaml"
 
 TABLE_CASE = """
 name: tables
@@ -71,14 +71,14 @@ def test_reduction_masters_and_error_written(tmp_path):
 
 
 def test_only_and_resume(tmp_path):
-    case = load_case(QUICKSTART)
+    case = load_case(LINEAR_CASE)
     run.run_case(case, tmp_path, only=["modes"], quiet=True, plots=False)
-    with h5py.File(tmp_path / "quickstart.h5", "r") as f:
+    with h5py.File(tmp_path / "rotor_linear_bearings.h5", "r") as f:
         assert list(f) == ["modes"]
         created, elapsed = f.attrs["created"], f["modes"].attrs["elapsed"]
     report = run.run_case(case, tmp_path, quiet=True, resume=True, plots=False)
     assert [o.message for o in report.outcomes][0] == "already done"
-    with h5py.File(tmp_path / "quickstart.h5", "r") as f:
+    with h5py.File(tmp_path / "rotor_linear_bearings.h5", "r") as f:
         assert sorted(f) == ["campbell", "modes", "unbalance"]
         assert f.attrs["created"] == created                   # same file, appended
         assert f["modes"].attrs["elapsed"] == elapsed          # not rerun
@@ -97,12 +97,12 @@ def test_failing_runner_exit_1_others_still_run(tmp_path, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "fake_runners", fake)
     monkeypatch.setitem(run.RUNNERS, "modal", "fake_runners:boom")
     monkeypatch.setitem(run.RUNNERS, "campbell", "fake_runners:no_converge")
-    code = cli.main(["run", str(QUICKSTART), "--out", str(tmp_path), "--quiet", "--no-plots"])
+    code = cli.main(["run", str(LINEAR_CASE), "--out", str(tmp_path), "--quiet", "--no-plots"])
     err = capsys.readouterr().err
     assert code == 1
     assert "analysis modes (modal) failed: RuntimeError: solver exploded" in err
     assert "analysis campbell (campbell) failed: did not converge" in err
-    with h5py.File(tmp_path / "quickstart.h5", "r") as f:
+    with h5py.File(tmp_path / "rotor_linear_bearings.h5", "r") as f:
         assert f["modes"].attrs["success"] == False   # noqa: E712 (numpy bool)
         assert "solver exploded" in f["modes"].attrs["message"]
         assert f["modes/partial"][0] == 1.0                     # partial results kept
@@ -163,7 +163,7 @@ def test_overdamped_modes_left_out(tmp_path):
     quadratic eigenvalue problem solved here with scipy."""
     import scipy.linalg
     from gfb_casadi.models.rotor import system_matrices
-    text = QUICKSTART.read_text().replace("beta: 0.0}", "beta: 2.0e-5}")
+    text = LINEAR_CASE.read_text().replace("beta: 0.0}", "beta: 2.0e-5}")
     text = text.replace("speeds: [0.0, 500.0, 1000.0]", "speeds: [500.0]")
     path = tmp_path / "beta.yaml"
     path.write_text(text)
@@ -180,14 +180,14 @@ def test_overdamped_modes_left_out(tmp_path):
     assert (zeta > 0.999).sum() >= 2                         # the spurious ones exist
     assert np.sort(lam.imag)[0] < 100.0                      # ... and sort first
     light = np.sort(lam.imag[zeta < 0.999])[:6]
-    with h5py.File(tmp_path / "quickstart.h5", "r") as f:
+    with h5py.File(tmp_path / "rotor_linear_bearings.h5", "r") as f:
         g = f["modes"]
         np.testing.assert_allclose(g["damped_frequency"][0], light, rtol=1e-8)
         assert (g["damping_ratio"][()] < 0.5).all()
         assert g["n_overdamped"][0] >= (zeta > 0.999).sum()
         first = g["damped_frequency"][0, 0]
     # the same rotor without beta: the first mode moves by less than 1 %
-    ref = modal.eigen(run.RunContext(load_case(QUICKSTART), tmp_path).rotor(),
+    ref = modal.eigen(run.RunContext(load_case(LINEAR_CASE), tmp_path).rotor(),
                       ctx.bearing_coefficients(), 500.0, 1)
     assert abs(first / ref.damped_frequency[0] - 1) < 0.01
 
@@ -205,13 +205,13 @@ def test_foil_table_on_a_coarse_grid_for_long_sweeps(tmp_path, monkeypatch):
 
 
 def test_resume_refuses_a_different_case(tmp_path, capsys):
-    run.run_case(load_case(QUICKSTART), tmp_path, only="modes", quiet=True, plots=False)
-    changed = tmp_path / "quickstart.yaml"
-    changed.write_text(QUICKSTART.read_text().replace("gravity: 9.81", "gravity: 0.0"))
-    before = (tmp_path / "quickstart.h5").read_bytes()
+    run.run_case(load_case(LINEAR_CASE), tmp_path, only="modes", quiet=True, plots=False)
+    changed = tmp_path / "rotor_linear_bearings.yaml"
+    changed.write_text(LINEAR_CASE.read_text().replace("gravity: 9.81", "gravity: 0.0"))
+    before = (tmp_path / "rotor_linear_bearings.h5").read_bytes()
     assert cli.main(["run", str(changed), "--out", str(tmp_path), "--resume"]) == 2
     assert "error: --resume: " in capsys.readouterr().err
-    assert (tmp_path / "quickstart.h5").read_bytes() == before
+    assert (tmp_path / "rotor_linear_bearings.h5").read_bytes() == before
 
 
 def test_campbell_on_real_foil_bearings_matches_direct_assembly(tmp_path):

@@ -1,5 +1,6 @@
-"""Run the quickstart case in-process, read it back, compare with direct calls of the
-rotor modules built independently of case.py/run.py, and exercise info/plot."""
+"""Run the linear-bearing rotor case (cases/rotor_linear_bearings.yaml) in-process, read
+it back, compare with direct calls of the rotor modules built independently of
+case.py/run.py, and exercise info/plot."""
 import math
 import subprocess
 import sys
@@ -21,20 +22,20 @@ from gfb_casadi.models.rotor import (Disk, Material, ShaftSection, assemble_roto
                                      constant_bearing, disk_from_geometry)
 
 ROOT = Path(__file__).resolve().parents[2]
-QUICKSTART = ROOT / "cases" / "quickstart.yaml"
+LINEAR_CASE = ROOT / "cases" / "rotor_linear_bearings.yaml"
 PLOTS = ["modes_modeshapes", "modes_stability", "campbell_campbell", "campbell_stability",
          "unbalance_bode"]
 
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
-    out = tmp_path_factory.mktemp("quickstart")
-    assert cli.main(["run", str(QUICKSTART), "--out", str(out), "--quiet"]) == 0
-    return out / "quickstart.h5"
+    out = tmp_path_factory.mktemp("linear_case")
+    assert cli.main(["run", str(LINEAR_CASE), "--out", str(out), "--quiet"]) == 0
+    return out / "rotor_linear_bearings.h5"
 
 
 def direct_model():
-    """The quickstart rotor, written out by hand (not through case.py)."""
+    """That rotor, written out by hand (not through case.py)."""
     steel = Material(211.0e9, 81.2e9, 7810.0)
     sections = [ShaftSection(0.5, 0.05, 0.0, 5, steel), ShaftSection(0.5, 0.05, 0.0, 5, steel)]
     disks = [Disk(3, 20.0, 0.20, 0.11), disk_from_geometry(7, 0.25, 0.05, 0.04, 7810.0)]
@@ -51,7 +52,7 @@ def test_root_attributes(result):
         assert a["gfb_casadi_version"] == gfb_casadi.__version__
         assert a["casadi_version"] == casadi.__version__
         assert datetime.fromisoformat(a["created"]).tzinfo is not None
-        assert a["case_yaml"] == QUICKSTART.read_text()
+        assert a["case_yaml"] == LINEAR_CASE.read_text()
         assert len(a["model_hash"]) == 64
         assert {f[g].attrs["type"] for g in f} == {"modal", "campbell", "unbalance"}
         assert all(f[g].attrs["success"] for g in f)
@@ -159,13 +160,13 @@ def test_info_lists_groups(result, capsys):
 
 def test_plot_regenerates_pngs(result, tmp_path, capsys):
     for kind in PLOTS:
-        png = result.parent / f"quickstart_{kind}.png"
+        png = result.parent / f"rotor_linear_bearings_{kind}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"      # written by gfb run
     assert cli.main(["plot", str(result), "--out", str(tmp_path)]) == 0
     written = sorted(Path(p).name for p in capsys.readouterr().out.split())
-    assert written == sorted(f"quickstart_{k}.png" for k in PLOTS)
+    assert written == sorted(f"rotor_linear_bearings_{k}.png" for k in PLOTS)
     for kind in PLOTS:
-        data = (tmp_path / f"quickstart_{kind}.png").read_bytes()
+        data = (tmp_path / f"rotor_linear_bearings_{kind}.png").read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
 
 
@@ -180,14 +181,14 @@ def test_info_and_plot_bad_file(tmp_path, capsys):
 
 def test_export_writes_files_then_refuses_a_full_directory(capsys, tmp_path):
     out = tmp_path / "c"
-    assert cli.main(["export", str(QUICKSTART), "--out", str(out), "--quiet"]) == 0
+    assert cli.main(["export", str(LINEAR_CASE), "--out", str(out), "--quiet"]) == 0
     listed = capsys.readouterr().out.split()
     assert {Path(p).name for p in listed} >= {"gfb_model.c", "gfb_model.h", "Makefile"}
     assert all(Path(p).is_file() for p in listed)
-    # quickstart: 11 nodes x 4 DOFs, displacements and velocities
+    # 11 nodes x 4 DOFs, displacements and velocities
     assert '"n_state": 88' in (out / "gfb_model.json").read_text()
     before = sorted(p.name for p in out.iterdir())
-    assert cli.main(["export", str(QUICKSTART), "--out", str(out), "--quiet"]) == 2
+    assert cli.main(["export", str(LINEAR_CASE), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and "--force" in err[0]
     assert sorted(p.name for p in out.iterdir()) == before
@@ -195,11 +196,11 @@ def test_export_writes_files_then_refuses_a_full_directory(capsys, tmp_path):
 
 def test_end_to_end_subprocess(tmp_path):
     """`python -m gfb_casadi run` in a fresh interpreter: exit 0, a readable file."""
-    proc = subprocess.run([sys.executable, "-m", "gfb_casadi", "run", str(QUICKSTART),
+    proc = subprocess.run([sys.executable, "-m", "gfb_casadi", "run", str(LINEAR_CASE),
                            "--out", str(tmp_path), "--no-plots"],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    assert "[quickstart] campbell: point 41 of 41" in proc.stderr
-    with h5py.File(tmp_path / "quickstart.h5", "r") as f:
+    assert "[rotor_linear_bearings] campbell: point 41 of 41" in proc.stderr
+    with h5py.File(tmp_path / "rotor_linear_bearings.h5", "r") as f:
         assert list(f) == ["campbell", "modes", "unbalance"]
         assert f["modes/damped_frequency"].shape == (3, 6)

@@ -15,6 +15,7 @@ import numpy as np
 
 from scipy.optimize import brentq
 
+from gfb_casadi import progress
 from gfb_casadi.continuation import continue_periodic, solve_periodic
 from gfb_casadi.continuation.bifurcation import nontrivial
 
@@ -145,12 +146,27 @@ def _amplitude_ramp(prob, guess, params, period, ntst, ncol,
     return orbit
 
 
+def _step_progress(prefix, lo, hi):
+    """on_point for continue_periodic: the share of the speed range [lo, hi] (rad/s)
+    covered, with the time left (``gfb_casadi.progress``); None without a prefix."""
+    if not prefix:
+        return None
+    emit = progress.stderr_lines("") if progress.in_worker() else None
+    tracker = progress.Progress(prefix, hi - lo, "rad/s", emit=emit, every=15.0)
+
+    def on_point(index, speed):
+        tracker.update(speed - lo, f"point {index}, {speed:.6g} rad/s")
+    on_point.close = tracker.close          # a branch may stop short of hi
+    return on_point
+
+
 def branch_job(args: dict) -> dict:
     """Continue one branch. args: model (model_data dict), form ("forced"|"oscillator"),
     excitation_frequency (rad/s), delta, speed_range [lo, hi] (rad/s), ds (rad/s),
     max_steps, ntst, ncol, outputs (names), name (problem name); optional refine (Brent
     refinement of the threshold, default True), stop_on_loss (end the branch at the
-    first loss of stability, default False).
+    first loss of stability, default False), progress (prefix of the progress lines
+    of the steps; none without it).
 
     Returns {branch (engine Branch, period in s), outputs, output_max, output_min
     (n_point, n_out) m, threshold (rad/s or nan: refined by ``refine_threshold``),
@@ -172,11 +188,15 @@ def branch_job(args: dict) -> dict:
     if not orbit.success:
         return dict(out, success=False, message=f"first orbit: {orbit.message}",
                     branch=None, threshold=float("nan"), threshold_kind="none")
+    steps = _step_progress(args.get("progress"), lo, hi)
     branch = continue_periodic(prob, orbit, free="speed", ds=float(args.get("ds", 25.0)),
+                               on_point=steps,
                                ds_max=float(args.get("ds_max", 4 * args.get("ds", 25.0))),
                                max_steps=int(args.get("max_steps", 400)),
                                bounds={"speed": (lo, hi)}, tol=1e-9,
                                stop_on_loss=bool(args.get("stop_on_loss", False)))
+    if steps is not None:
+        steps.close()
     branch.period = branch.period * model.time_scale
     for sp in branch.special_points:
         sp.period *= model.time_scale

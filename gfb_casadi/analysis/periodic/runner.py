@@ -57,11 +57,31 @@ def _model_data(ctx, spec, group):
     return pm.model_data(ctx, spec, log=ctx.log, earlier=_earlier(ctx, group))
 
 
-def _sweep(ctx, jobs, labels, on_done=None):
+def _failed(value) -> str | None:
+    """Why a branch job that returned normally did not give its branch (or None)."""
+    return None if value.get("success") else value.get("message", "failed")
+
+
+def _with_progress(ctx, name, jobs, labels) -> list:
+    """The jobs with a ``progress`` prefix for the lines of their steps (none with
+    --quiet); the prefix is not part of what a job computes."""
+    if getattr(ctx, "quiet", True):
+        return list(jobs)
+    case = getattr(getattr(ctx, "case", None), "name", "gfb")
+    return [dict(j, progress=f"[{case}] {name} {label}") for j, label in zip(jobs, labels)]
+
+
+def _sweep(ctx, name, jobs, labels, on_done=None, func=None, verdict=_failed):
+    """Run the jobs (of ``func``, default :func:`branch_job`) through
+    :func:`run_sweep` with a progress over them."""
+    func = func if func is not None else branch_job
+    progress = ctx.sweep_progress(f"{name} sweep", len(jobs)) \
+        if hasattr(ctx, "sweep_progress") else None
     with make_executor(jobs=getattr(ctx, "jobs", 1) or 1,
                        scheduler=getattr(ctx, "scheduler", None)) as ex:
-        return run_sweep(branch_job, jobs, labels, executor=ex, progress=ctx.log,
-                         on_done=on_done)
+        return run_sweep(func, _with_progress(ctx, name, jobs, labels), labels,
+                         executor=ex, progress=progress, on_done=on_done,
+                         verdict=verdict)
 
 
 # ------------------------------------------------------------------ per-job records
@@ -178,7 +198,8 @@ def _run_jobs(ctx, spec, group, grid, jobs, labels, store_branches) -> tuple[lis
                 ctx.store.publish_partial(running=(
                     spec.name, lambda g: _write_records(g, records, js, labels), spec.type))
 
-        _sweep(ctx, [jobs[i] for i in todo], [labels[i] for i in todo], on_done=record)
+        _sweep(ctx, spec.name, [jobs[i] for i in todo], [labels[i] for i in todo],
+               on_done=record)
         return records, _write_records(group, records, js, labels)
 
 
@@ -336,9 +357,7 @@ def _boundary(ctx, spec, data, wex, dl, T, group):
                          excitation_range=(float(wex[0]), float(wex[-1])),
                          ds=spec.boundary_ds, max_steps=spec.boundary_max_steps))
         labels.append(f"boundary delta {d:g}")
-    with make_executor(jobs=getattr(ctx, "jobs", 1) or 1,
-                       scheduler=getattr(ctx, "scheduler", None)) as ex:
-        outcomes = run_sweep(boundary_job, jobs, labels, executor=ex, progress=ctx.log)
+    outcomes = _sweep(ctx, spec.name, jobs, labels, func=boundary_job, verdict=None)
     root = group.require_group("boundary")
     for job, label, o in zip(jobs, labels, outcomes):
         if not o.success:
