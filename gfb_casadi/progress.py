@@ -88,6 +88,11 @@ def configure(quiet: bool = False) -> None:
     warnings.showwarning = _one_line_warning
 
 
+def shown() -> bool:
+    """True when progress lines would be shown (the ``gfb_casadi`` logger passes INFO)."""
+    return LOGGER.isEnabledFor(logging.INFO)
+
+
 def in_worker() -> bool:
     """True in a sweep's worker process (a child of the run's process)."""
     return multiprocessing.parent_process() is not None
@@ -120,6 +125,7 @@ class Progress:
         self.start = clock()
         self.last_line = None
         self.done = 0.0
+        self.finished = False
         if bar is None:
             bar = (sys.stderr.isatty() and not in_worker()
                    and LOGGER.isEnabledFor(logging.INFO))
@@ -154,8 +160,11 @@ class Progress:
             if self.done < self.total:
                 return
             self.close()                  # and the final line below, kept in the log
+        if self.finished:                 # a branch may step past the end of its range
+            return
+        self.finished = self.done >= self.total
         due = self.last_line is None or now - self.last_line >= self.every
-        if due or self.done >= self.total:
+        if due or self.finished:
             self.last_line = now
             self.emit(self.line(detail))
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from gfb_casadi.analysis import AnalysisFailed
 from gfb_casadi.case import Case, CaseError, build
-from gfb_casadi.progress import LOGGER, Progress
+from gfb_casadi.progress import LOGGER, Progress, shown as progress_shown
 
 RUNNERS = {
     "modal": "gfb_casadi.analysis.rotordynamics:run_modal",
@@ -72,11 +72,16 @@ class RunContext:
         if not self.quiet:
             LOGGER.info("[%s] %s", self.case.name, msg)
 
+    @property
+    def shows_progress(self) -> bool:
+        """Not --quiet, and the ``gfb_casadi`` logger shows INFO (``progress.configure``)."""
+        return not self.quiet and progress_shown()
+
     def progress(self, name: str, k: int, n: int, detail: str = "") -> None:
         """Point k (from 1) of n of analysis ``name`` done: ``name: point k of n
         (detail); 12 s elapsed, about 40 s left`` (a bar on a terminal, else a line
         at most every 10 s and at the end; :class:`gfb_casadi.progress.Progress`)."""
-        if self.quiet:
+        if not self.shows_progress:
             return
         p = self._progress.get(name)
         if p is None or k == 1:
@@ -87,7 +92,7 @@ class RunContext:
 
     def sweep_progress(self, label: str, n: int) -> Progress | None:
         """A Progress over the ``n`` jobs of a sweep (None with --quiet)."""
-        if self.quiet:
+        if not self.shows_progress:
             return None
         return Progress(f"[{self.case.name}] {label}", n, "job", every=0.0,
                         emit=lambda line: LOGGER.info("%s", line))

@@ -33,6 +33,8 @@ def test_time_left_from_the_rate_so_far():
                      "task: unit 4; 8.0 s elapsed, about 12 s left",
                      "task: unit 7; 14 s elapsed, about 6.0 s left",
                      "task: unit 10; done in 20 s"]
+    p.update(11, "unit 11")                  # past the end (a branch's last step): no line
+    assert len(lines) == 4
     assert progress.time_left(30.0, 0.25, 1.0) == pytest.approx(90.0)
     assert progress.time_left(30.0, 0.0, 1.0) is None
 
@@ -90,4 +92,16 @@ def test_run_prints_progress_with_time_left_and_quiet_prints_nothing(tmp_path, c
     assert cli.main(["run", str(case), "--out", str(tmp_path / "b"), "--no-plots",
                      "--quiet"]) == 0
     captured = capsys.readouterr()
+    assert captured.err == "" and captured.out == ""
+
+
+def test_library_runs_are_silent_unless_configured(tmp_path, capfd):
+    """From Python, progress lines (also those of the sweep's worker processes, which
+    write to the stderr file descriptor) appear only after progress.configure()."""
+    from gfb_casadi.case import load_case
+    from gfb_casadi.run import run_case
+    progress.configure(quiet=True)
+    case = load_case(small_continuation(tmp_path))
+    assert run_case(case, tmp_path / "o", plots=False, jobs=2).success
+    captured = capfd.readouterr()
     assert captured.err == "" and captured.out == ""

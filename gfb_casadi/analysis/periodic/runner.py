@@ -65,7 +65,7 @@ def _failed(value) -> str | None:
 def _with_progress(ctx, name, jobs, labels) -> list:
     """The jobs with a ``progress`` prefix for the lines of their steps (none with
     --quiet); the prefix is not part of what a job computes."""
-    if getattr(ctx, "quiet", True):
+    if not getattr(ctx, "shows_progress", False):
         return list(jobs)
     case = getattr(getattr(ctx, "case", None), "name", "gfb")
     return [dict(j, progress=f"[{case}] {name} {label}") for j, label in zip(jobs, labels)]
