@@ -60,14 +60,16 @@ def test_transient_model_settles_on_linear_approach_static_solution(compliance, 
 @pytest.mark.parametrize("compliance,foil", [(0.0, "local"), (1.0, "local"), (1.0, "mean")])
 def test_coefficients_from_linearised_transient_model_equal_perturbation_coefficients(compliance, foil):
     """Z(i nu) = C (i nu I - A)^-1 B + D at nu = gamma Omega against the linear approach's
-    complex perturbation solution (thesis 2.2.26-2.2.43), whirl ratios 1 and 0.5."""
+    complex perturbation solution (thesis 2.2.26-2.2.43), whirl ratios 0.25 to 2: one
+    foil model in both, the viscous c_f = eta k_f / Omega of the transient model (its
+    default, synchronous), impedance k_f (1 + i eta gamma) in the perturbation."""
     lin, tr = pair(compliance, foil=foil)
-    for gamma in (1.0, 0.5):
+    for gamma in (0.25, 0.5, 1.0, 2.0):
         co = lin.coefficients(0.5, 1.0, whirl_ratio=gamma)
         s0, _, ok = tr.steady_state(co.static.journal, 1.0)
         assert ok and co.success
         nu = gamma * 1.0
-        cf = tr.foil_damping(nu) if compliance else 1.0            # k_f (1 + i eta) at nu
+        cf = tr.foil_damping(1.0) if compliance else 1.0           # at Omega_bar = 1
         H = tr.impedance(s0, [*co.static.journal, 0, 0], 1.0, cf, nu)
         K = -H.real * tr.length / tr.radius                          # K c / (p0 R^2)
         C = -H.imag / gamma * tr.length / tr.radius                  # C c Omega / (p0 R^2)

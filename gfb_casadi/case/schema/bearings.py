@@ -93,8 +93,10 @@ class FoilSupport:
                                    default_doc="from bump_stiffness", ge=0)
     bump_stiffness: float | None = key("num", None, "N/m^3", "`k_f`, pressure per "
                                        "deflection", default_doc="from compliance", gt=0)
-    loss_factor: float = key("num", 0.0, "-", "`eta` of the foil impedance "
-                             "`k_f (1 + i eta)`", ge=0)
+    loss_factor: float = key("num", 0.0, "-", "`eta`: the foil's viscous damping "
+                             "`c_f = eta k_f / Omega` (loss factor eta at synchronous "
+                             "whirl; impedance `k_f (1 + i eta nu / Omega)` at whirl nu), "
+                             "the same in both GFB models", ge=0)
 
     @classmethod
     def finish(cls, v, given, path, env):

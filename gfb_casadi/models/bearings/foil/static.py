@@ -5,7 +5,9 @@ Normalisations (thesis 2.2, docs/models.md): ``p = p/p0``, ``h = h/c``, ``z = z/
 bearing number ``Lambda = 6 mu Omega R^2 / (p0 c^2)``, whirl ratio ``gamma = nu / Omega``,
 load ``W_bar = W / (p0 R^2)``, ``K_bar = K c / (p0 R^2)``, ``C_bar = C c Omega / (p0 R^2)``,
 compliance ``alpha_f = p0 / (k_f c) = 1 / k_bar_f`` (k_f: pressure per deflection, N/m^3),
-loss factor ``eta`` (foil impedance ``k_f (1 + i eta)``).
+loss factor ``eta``: the foil damping is viscous, ``c_f = eta k_f / Omega`` (the loss factor
+at synchronous whirl), so the foil impedance at whirl ratio ``gamma`` is
+``k_f (1 + i eta gamma)``, the same foil as the transient model's (docs/models.md).
 
 Geometry. ``theta`` is the angle from the rotor's horizontal x axis towards its vertical
 y axis (up); the foil runs from ``chi`` to ``chi + 2 pi``. The thesis's bearing frame of
@@ -421,9 +423,11 @@ class FoilBearing:
         R_p, R_h, R_pd, R_hd = (m.sparse().tocsc() for m in
                                 self.functions["lin"](p_int, H.reshape(-1), 0.0, 0.0, lam, sigma))
         P = g.field_np(p_int)
-        # foil: dq = (dq/dp) dp / (1 + i eta), dq/dp from the same CasADi foil law
+        # foil: dq = (dq/dp) dp / (1 + i eta gamma), dq/dp from the same CasADi foil law:
+        # viscous foil damping c_f = eta k_f / Omega (one foil model with the transient's)
         eta = 0.0 if static else self.loss_factor
-        S = self.functions["foil"](p_int, self.compliance).sparse().tocsc() / (1 + 1j * eta)
+        S = self.functions["foil"](p_int, self.compliance).sparse().tocsc() / (
+            1 + 1j * eta * whirl_ratio)
         A = (R_p + R_h @ S + 1j * (R_pd + R_hd @ S)).tocsc()
         th = np.repeat(g.theta[:, None], g.n_z + 1, axis=1).reshape(-1)
         gX, gY = np.sin(th), -np.cos(th)
