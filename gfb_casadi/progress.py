@@ -134,8 +134,8 @@ class Progress:
             from tqdm import tqdm
             self._bar = tqdm(total=self.total, desc=label, unit=unit or "it",
                              file=sys.stderr, leave=False, dynamic_ncols=True,
-                             bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} "
-                                        "[{elapsed}<{remaining}]")
+                             bar_format="{desc}: {percentage:3.0f}%|{bar}| "
+                                        "[{elapsed}<{remaining}]{postfix}")
 
     def line(self, detail: str = "") -> str:
         """'label: detail; 12 s elapsed, about 40 s left' at the current state."""
@@ -149,14 +149,17 @@ class Progress:
             timing = f"{duration(elapsed)} elapsed, about {duration(left)} left"
         return f"{self.label}: {detail}; {timing}" if detail else f"{self.label}: {timing}"
 
-    def update(self, done: float, detail: str = "") -> None:
-        """Progress is now ``done`` units (absolute, clipped to [0, total])."""
+    def update(self, done: float, detail: str = "", line: bool = False) -> None:
+        """Progress is now ``done`` units (absolute, clipped to [0, total]); ``line``:
+        write this one as a line also under a bar (a failed job)."""
         self.done = min(max(float(done), 0.0), self.total)
         now = self.clock()
         if self._bar is not None:
             self._bar.n = self.done
             self._bar.set_postfix_str(detail, refresh=False)
             self._bar.refresh()
+            if line and self.done < self.total:
+                self.emit(self.line(detail))
             if self.done < self.total:
                 return
             self.close()                  # and the final line below, kept in the log
@@ -164,7 +167,7 @@ class Progress:
             return
         self.finished = self.done >= self.total
         due = self.last_line is None or now - self.last_line >= self.every
-        if due or self.finished:
+        if due or self.finished or line:
             self.last_line = now
             self.emit(self.line(detail))
 

@@ -166,7 +166,8 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
         if progress is not None:
             state = "done" if why is None else f"FAILED ({why})"
             tail = f", {n_failed} failed so far" if n_failed else ""
-            progress.update(done, f"{done}/{len(job_args)} {outcome.label} {state}{tail}")
+            progress.update(done, f"{done}/{len(job_args)} {outcome.label} {state}{tail}",
+                            line=why is not None)
     return outcomes  # type: ignore[return-value]
 
 

@@ -35,6 +35,13 @@ def test_time_left_from_the_rate_so_far():
                      "task: unit 10; done in 20 s"]
     p.update(11, "unit 11")                  # past the end (a branch's last step): no line
     assert len(lines) == 4
+    # a line that must be seen (a failed job) is written whatever the time since the last
+    p = progress.Progress("jobs", 10, emit=lines.append, bar=False, every=60.0, clock=clock)
+    p.update(1, "job 1 done")
+    p.update(2, "job 2 FAILED (no orbit)", line=True)
+    p.update(3, "job 3 done")
+    assert [ln.split(";")[0] for ln in lines[4:]] == ["jobs: job 1 done",
+                                                      "jobs: job 2 FAILED (no orbit)"]
     assert progress.time_left(30.0, 0.25, 1.0) == pytest.approx(90.0)
     assert progress.time_left(30.0, 0.0, 1.0) is None
 
