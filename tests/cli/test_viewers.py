@@ -147,14 +147,21 @@ def test_every_branch_opens_on_its_bifurcation_diagram(files):
 
 
 def test_dimension_scales_attached_with_matching_lengths(files):
-    """Each labelled axis whose label names a 1-D dataset (or a name list) of the axis's
+    """Every dataset has units and a description (a long_name in the NXdata copies).
+    Each labelled axis whose label names a 1-D dataset (or a name list) of the axis's
     length in the same group has it attached as its HDF5 dimension scale."""
     attached = []
 
     def visit(name, obj):
-        if not isinstance(obj, h5py.Dataset) or not obj.ndim or obj.is_scale:
+        if not isinstance(obj, h5py.Dataset):
             return
         if obj.parent.attrs.get("NX_class") == "NXdata":
+            assert obj.attrs.get("long_name"), name         # the viewers' axis label
+            return
+        # a unit and a description on every dataset of every analysis type
+        assert obj.attrs.get("units", "") != "" or obj.dtype.kind in "OSU", name
+        assert obj.attrs.get("description", ""), name
+        if not obj.ndim or obj.is_scale:
             return
         for axis, dim in enumerate(obj.dims):
             label = dim.label
