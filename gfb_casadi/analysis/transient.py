@@ -41,17 +41,20 @@ class TransientResult:
 
 
 def integrate(system: RotorBearingSystem, y0, t_eval, p, method="cvodes", rtol=1e-6,
-              atol=1e-8, jacobian="analytic", max_step=np.inf, chunk=512) -> TransientResult:
+              atol=1e-8, jacobian="analytic", max_step=np.inf, chunk=512,
+              progress=None) -> TransientResult:
     """Integrate ``dy/dtau = f(tau, y, p)`` from ``t_eval[0]`` to ``t_eval[-1]`` (SI, s),
     returning the states at ``t_eval`` (NaN after a failure).  method: "BDF" | "Radau"
     (scipy) | "cvodes" (in chunks of ``chunk`` output points, so a failure keeps the
-    points before it); jacobian: "analytic" (generated, sparse) | "fd" (scipy's)."""
+    points before it); jacobian: "analytic" (generated, sparse) | "fd" (scipy's);
+    progress: callable(k, n, t) after each cvodes chunk (k of n output intervals done,
+    up to time t in s)."""
     lam = system.time_scale
     tau = np.asarray(t_eval, float) * lam
     p = np.asarray(p, float)
     t0 = time.perf_counter()
     if method == "cvodes":
-        return _integrate_cvodes(system, y0, tau, p, rtol, atol, t0, chunk)
+        return _integrate_cvodes(system, y0, tau, p, rtol, atol, t0, chunk, progress)
     fun = lambda t, y: system.rhs(t, y, p)
     jac = (lambda t, y: system.jacobian(t, y, p)) if jacobian == "analytic" else None
     sol = solve_ivp(fun, (tau[0], tau[-1]), y0, method=method, t_eval=tau, jac=jac,
@@ -64,7 +67,7 @@ def integrate(system: RotorBearingSystem, y0, t_eval, p, method="cvodes", rtol=1
                            time.perf_counter() - t0)
 
 
-def _integrate_cvodes(system, y0, tau, p, rtol, atol, t0, chunk):
+def _integrate_cvodes(system, y0, tau, p, rtol, atol, t0, chunk, progress=None):
     dae = system.dae_function                     # generated C (with its Jacobian) or VM
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 1000000}
     lam = system.time_scale
@@ -84,6 +87,8 @@ def _integrate_cvodes(system, y0, tau, p, rtol, atol, t0, chunk):
         nf += int(st.get("nfevals", 0))
         nj += int(st.get("n_call_jacF", 0))
         k = k1
+        if progress is not None:
+            progress(k, len(tau) - 1, float(tau[k] / lam))
     return TransientResult(ok, msg, tau / lam, ys, lam * (p[0] + p[1] * tau), nf, nj,
                            time.perf_counter() - t0)
 
@@ -172,7 +177,8 @@ def run_transient(ctx, spec, group) -> bool:
     system = ctx.system(spec, unbalances=unb)
     mode = spec.mode
     spr = spec.samples_per_revolution
-    kw = dict(method=spec.method, rtol=spec.rtol, atol=spec.atol)
+    kw = dict(method=spec.method, rtol=spec.rtol, atol=spec.atol,
+              progress=lambda k, n, t: ctx.progress(spec.name, k, n, f"t = {t:.4g} s"))
     nodes = list(spec.output_nodes or [b.node for b in system.bearings])
     ctx.log(f"{spec.name}: {mode}, {system.n_state} states, {kw['method']}")
     if mode == "run_up":

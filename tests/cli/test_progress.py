@@ -80,7 +80,11 @@ def small_continuation(tmp_path):
     d["analyses"] = [{"name": "cont", "type": "continuation", "model": "linear",
                       "speed_range": [100.0, 400.0], "excitation_frequencies": [80.0, 50.0],
                       "deltas": [0.2], "outputs": ["bearing.left.x"], "ds": 40.0,
-                      "ntst": 8, "ncol": 4}]
+                      "ntst": 8, "ncol": 4},
+                     {"name": "tr", "type": "transient", "mode": "run_up",
+                      "speed_range": [100.0, 300.0], "acceleration": 400.0,
+                      "iso_grade": 2.5, "service_speed": 1000.0, "node": 7,
+                      "output_nodes": [0, 10], "samples_per_revolution": 8}]
     path = tmp_path / "small.yaml"
     path.write_text(yaml.safe_dump(d))
     return path
@@ -96,6 +100,9 @@ def test_run_prints_progress_with_time_left_and_quiet_prints_nothing(tmp_path, c
     # the steps within each branch: the share of the speed range with the time left
     steps = [line for line in err if "cont delta 0.2, Omega_ex 80 rad/s: point" in line]
     assert steps and steps[-1].endswith("s") and "rad/s" in steps[0]
+    # the time integration: output intervals done, up to which time
+    tr = [line for line in err if "] tr: point" in line]
+    assert tr and " s); done in " in tr[-1]
     assert cli.main(["run", str(case), "--out", str(tmp_path / "b"), "--no-plots",
                      "--quiet"]) == 0
     captured = capsys.readouterr()
