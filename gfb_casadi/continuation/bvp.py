@@ -139,7 +139,7 @@ class PeriodicBVP:
         Y, T, p = self.unpack(z)
         kind = self.linear_solver
         if kind == "auto":
-            kind = self._auto_solver()
+            kind = self._auto_solver(Y, T, p)
         lin = self.coll.linearize(Y, T, p, assemble=(kind == "splu"))
         fac = self._factor_block(kind, lin)
         fac.norm_inf = self.coll.jacobian_norm_bound(lin)
@@ -159,18 +159,25 @@ class PeriodicBVP:
         return CondensedLU(coll.condensation_blocks(lin), coll.idx, self.problem.n,
                            matvec=lambda x: coll.jacobian_vector(lin, x), transposed=True)
 
-    def _auto_solver(self) -> str:
-        """"splu" when a sparse LU of one point's df/dy keeps its factors under 10 %
-        nonzeros, else "condensed" (dense interval blocks). The fill is that of df/dy's
-        pattern with diagonally dominant values (so SuperLU's ordering and no pivoting
-        decide it): it depends on the pattern alone, the same on every machine, run and
-        worker. A 200-state rotor-gas-film model (6.9 % nonzeros, factors 25 %) took
-        8.4 s with SuperLU and 0.26 s condensed; chains of sparsely coupled modes (no
-        fill) are the other way round (n = 200: 0.014 s against 0.37 s)."""
-        if getattr(self, "_auto_kind", None) is None:
-            fill = pattern_fill(self.coll.S_rows, self.coll.S_cols, self.problem.n)
-            self._auto_kind = "splu" if fill <= 0.1 else "condensed"
-        return self._auto_kind
+    def _auto_solver(self, Y, T, p) -> str:
+        """"splu" when the sparse LU factors of the collocation Jacobian's pattern hold
+        no more entries than the condensed solver's dense interval blocks,
+        ``N (m + 1) n^2``, else "condensed". The fill is that of the pattern with
+        diagonally dominant values (so SuperLU's ordering and no pivoting decide it): it
+        depends on the pattern alone, the same on every machine, run and worker, and is
+        computed once per problem and mesh size. A 200-state rotor-gas-film model
+        (ntst 12, ncol 4) fills its factors to 6.9e6 entries against 2.4e6 in the
+        blocks, and SuperLU took 2.3-8.9 s per factorisation against 0.41 s condensed;
+        chains of sparsely coupled modes (no fill: 6.0e4) are the other way round
+        (0.009 s against 0.28 s). Judging by one point's df/dy instead, as before,
+        missed the fill made by the coupling within the collocation intervals."""
+        key = (self.coll.N, self.coll.m)
+        cache = self.problem.__dict__.setdefault("_linear_solver_of_mesh", {})
+        if key not in cache:
+            lin = self.coll.linearize(Y, T, p, assemble=True)
+            blocks = self.coll.N * (self.coll.m + 1) * self.problem.n ** 2
+            cache[key] = "splu" if lu_pattern_nnz(lin["J"]) <= blocks else "condensed"
+        return cache[key]
 
     def bordered(self, F: "Factorization", z=None) -> BorderedSolver:
         """BorderedSolver of F with the current phase and arclength rows."""
@@ -356,15 +363,13 @@ def solve_periodic(problem, guess, params=None, period=None, ntst=40, ncol=4,
     return orbit
 
 
-def pattern_fill(rows, cols, n: int) -> float:
-    """Nonzeros of the sparse LU factors of an (n, n) pattern (``rows``, ``cols``: its
-    nonzeros), as a fraction of n^2. Values: 1 off the diagonal, the row count + 1 on
-    it (diagonally dominant, so no pivoting), ordered as SuperLU orders the collocation
-    matrix (``newton.SPLU_OPTS``)."""
-    if len(rows) > 0.1 * n * n:
-        return 1.0                                  # dense enough already
-    a = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+def lu_pattern_nnz(A) -> int:
+    """Entries of the sparse LU factors of the pattern of the square sparse matrix A:
+    values 1 off the diagonal and the row count + 1 on it (diagonally dominant, so no
+    pivoting), ordered as SuperLU orders the collocation matrix (``newton.SPLU_OPTS``)."""
+    a = sp.csc_matrix(A, copy=True)
     a.data[:] = 1.0
+    n = a.shape[0]
     a = sp.csc_matrix(a + sp.diags(np.asarray(a.sum(axis=1)).ravel() + 1.0))
     lu = splu(a, permc_spec=SPLU_OPTS["permc_spec"], diag_pivot_thresh=0.0)
-    return (lu.L.nnz + lu.U.nnz - n) / n ** 2
+    return int(lu.L.nnz + lu.U.nnz - n)

@@ -7,7 +7,7 @@ import pytest
 from gfb_casadi.continuation import (OdeProblem, continue_equilibrium, continue_periodic,
                                      solve_periodic)
 from gfb_casadi.continuation import bifurcation as bif
-from gfb_casadi.continuation.bvp import PeriodicBVP, pattern_fill
+from gfb_casadi.continuation.bvp import PeriodicBVP, lu_pattern_nnz
 from gfb_casadi.continuation.collocation import collocation_points
 from gfb_casadi.continuation.examples import bautin_normal_form, hopf_normal_form
 
@@ -61,20 +61,26 @@ def test_a_located_fold_of_cycles_is_neutral_and_counted_stable():
 
 
 def test_the_linear_solver_follows_the_pattern_not_the_clock():
-    """A chain of 2x2 oscillators (block diagonal df/dy) has no fill: SuperLU. A random
-    pattern of 6 % nonzeros fills its factors: the condensed dense blocks."""
-    n = 60
-    prob = hopf_normal_form(np.linspace(0.2, 1.0, n - 2), mixed=False, name="fill_chain")
-    bvp = PeriodicBVP(prob, [0.25, 1.0], 8, 3)
-    rows, cols = bvp.coll.S_rows, bvp.coll.S_cols
-    assert pattern_fill(rows, cols, n) == pytest.approx((len(rows) - n) / n ** 2 + 1 / n)
-    assert bvp._auto_solver() == "splu"
+    """A chain of 2x2 oscillators (block diagonal df/dy): the collocation Jacobian's LU
+    has almost no fill, SuperLU. Dense df/dy (mixed modes, as a rotor on a gas film):
+    its factors outgrow the condensed solver's dense blocks, condensed. The count reads
+    the pattern only: the same for other values."""
+    n, N, m = 60, 8, 3
     rng = np.random.default_rng(0)
-    mask = rng.random((200, 200)) < 0.06
-    r, c = np.nonzero(mask | np.eye(200, dtype=bool))
-    assert pattern_fill(r, c, 200) > 0.2
-    # the same answer whatever the values (it reads the pattern only)
-    assert pattern_fill(r[::-1], c[::-1], 200) == pattern_fill(r, c, 200)
+    Y = rng.standard_normal((N * m + 1, n))
+    chain = PeriodicBVP(hopf_normal_form(np.linspace(0.2, 1.0, n - 2), mixed=False,
+                                         name="fill_chain"), [0.25, 1.0], N, m)
+    J = chain.coll.linearize(Y, 6.0, np.array([0.25, 1.0]))["J"]
+    assert lu_pattern_nnz(J) < 1.3 * J.nnz < N * (m + 1) * n ** 2
+    assert chain._auto_solver(Y, 6.0, np.array([0.25, 1.0])) == "splu"
+    other = J.copy()
+    other.data = rng.standard_normal(other.nnz)
+    assert lu_pattern_nnz(other) == lu_pattern_nnz(J)
+    mixed = PeriodicBVP(hopf_normal_form(np.linspace(0.2, 1.0, n - 2), mixed=True,
+                                         name="fill_mixed"), [0.25, 1.0], N, m)
+    Jm = mixed.coll.linearize(Y, 6.0, np.array([0.25, 1.0]))["J"]
+    assert lu_pattern_nnz(Jm) > N * (m + 1) * n ** 2
+    assert mixed._auto_solver(Y, 6.0, np.array([0.25, 1.0])) == "condensed"
 
 
 @pytest.mark.parametrize("ncol, exact", [
