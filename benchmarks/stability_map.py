@@ -14,7 +14,9 @@ Measured on the project's 2-core machine (quiet, OPENBLAS_NUM_THREADS=1):
   linear excited model: 0.021 s per continuation step
   nonlinear ring-excited model (cases/thesis_stability_fig433.yaml, 200 states, ntst 12,
     ncol 4): 0.40 s per plain step (Floquet by the product), first orbit 29 s including
-    the one-off timing of SuperLU against the condensed LU; a step through a located
+    the one-off timing of SuperLU against the condensed LU; since the solver is chosen
+    from the collocation pattern (no timing): 0.50 s per step, first orbit 30.4 s
+    (issue 13; with issue 12's per-point rule SuperLU was chosen: 9.7 s and 612 s); a step through a located
     Neimark-Sacker point costs more (3.4 s averaged over a 220-state branch crossing
     one); its 27-branch map takes 456 s with --jobs 2.
 """
