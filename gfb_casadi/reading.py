@@ -117,8 +117,8 @@ class Branch:
     (n_point, n_state) complex Floquet multipliers; max_multiplier_modulus (n_point,);
     output_names [str]; output_max, output_min (n_point, n_output) m over the period;
     special_points [SpecialPoint]; excitation_frequency rad/s; delta; threshold_speed
-    rad/s (NaN: none in range); threshold_kind; stop_reason; data/units: every eagerly
-    read dataset of the group.
+    rad/s (NaN: none in range); threshold_kind; stop_reason; data[path]: every eagerly
+    read dataset of the group, ``units(path)`` its unit (as for an Analysis).
     """
     key: str
     speed: np.ndarray
@@ -136,12 +136,15 @@ class Branch:
     threshold_kind: str
     stop_reason: str
     data: dict = field(repr=False)
-    units: dict = field(repr=False)
+    _units: dict = field(repr=False)
     source: Path = field(repr=False)
     group_path: str = field(repr=False)
 
     def __len__(self) -> int:
         return len(self.speed)
+
+    def units(self, path: str) -> str:
+        return self._units[path]
 
     def orbit(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """(tau (n_time,) in [0, 1], state (n_time, n_state) scaled; multiply by

@@ -149,7 +149,7 @@ def test_read_results_gives_the_analyses_as_objects(result, tmp_path):
         np.testing.assert_array_equal(b.stable, g["stable"][()].astype(bool))
         np.testing.assert_array_equal(b.output_max, g["output_max"][()])
         np.testing.assert_array_equal(b.multipliers, g["multipliers"][()])
-        assert b.units["parameter"] == "rad/s" and b.units["output_max"] == "m"
+        assert b.units("parameter") == "rad/s" and b.units("output_max") == "m"
         assert [sp.kind for sp in b.special_points] == ["neimark-sacker"]
         assert b.special_points[0].speed == g["special_points"][0]["parameter"]
         assert b.threshold_speed == float(f["run_up/threshold_speed"][0])

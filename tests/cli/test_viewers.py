@@ -142,8 +142,8 @@ def test_every_branch_opens_on_its_bifurcation_diagram(files):
                     assert nxd.axes_names[0] == "rotor speed Omega (rad/s)"
                 else:
                     assert "max_multiplier_modulus" in nxd.signal.name
-                branches.append(b.name)
-    assert "/cont/branches/0" in branches and "/cont/branches/1" in branches
+                branches.append(f"{name}/branches/{key}")
+    assert "cont/branches/0" in branches and "cont/branches/1" in branches
 
 
 def test_dimension_scales_attached_with_matching_lengths(files):
