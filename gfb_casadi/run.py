@@ -176,12 +176,43 @@ class RunContext:
             self._coefficients[key] = tables
         return self._coefficients[key]
 
-    def bearing_coefficients(self, speeds=None) -> list:
+    def bearing_coefficients(self, speeds=None, whirl_frequencies=None) -> list:
         """``BearingCoefficients(node, coefficients)`` of every rotor bearing (the tables
-        of :meth:`bearing_tables`), as the modal analyses take them."""
+        of :meth:`bearing_tables`), as the modal analyses take them; with
+        ``whirl_frequencies`` (rad/s) the foil bearings also at any whirl frequency in
+        their range (``at_whirl``, :meth:`whirl_tables`), for ``bearing_whirl: modal``."""
         from gfb_casadi.models.rotor import BearingCoefficients
-        return [BearingCoefficients(b.node, t.at)
-                for b, t in zip(self.rotor_bearings, self.bearing_tables(speeds))]
+        if whirl_frequencies is None:
+            return [BearingCoefficients(b.node, t.at)
+                    for b, t in zip(self.rotor_bearings, self.bearing_tables(speeds))]
+        return [BearingCoefficients(b.node, sync.at, *((None, None) if whirl is None else
+                                                       (whirl.at, whirl.whirl_slope)))
+                for b, (sync, whirl) in zip(self.rotor_bearings,
+                                            self.whirl_tables(speeds, whirl_frequencies))]
+
+    def whirl_tables(self, speeds, whirl_frequencies) -> list:
+        """(synchronous, over-whirl) CoefficientTable pair per rotor bearing, in case
+        order (cached); a linear bearing's pair is (its table, None): no frequency
+        dependence. Speeds coarsened as in :meth:`bearing_tables`."""
+        if len(speeds) > build.FOIL_TABLE_POINTS:
+            speeds = np.linspace(np.min(speeds), np.max(speeds), build.FOIL_TABLE_POINTS)
+        key = ("whirl", tuple(np.round(np.asarray(speeds, float), 12)),
+               tuple(np.round(np.asarray(whirl_frequencies, float), 12)))
+        if key not in self._coefficients:
+            loads = self.static_reactions()
+            tables = []
+            for i, b in enumerate(self.rotor_bearings):
+                if b.type == "linear":
+                    tables.append((build.linear_table(b), None))
+                    continue
+                self.log(f"bearing {b.name}: coefficient table over {len(key[1])} speeds "
+                         f"x {len(key[2])} whirl frequencies [{key[2][0]:.4g}, "
+                         f"{key[2][-1]:.4g}] rad/s, load {loads[i]:.4g} N")
+                tables.append(build.foil_whirl_tables(b, float(loads[i]),
+                                                      np.asarray(key[1]),
+                                                      np.asarray(key[2])))
+            self._coefficients[key] = tables
+        return self._coefficients[key]
 
 
 def infinite_datasets(group) -> list[str]:

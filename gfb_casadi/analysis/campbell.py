@@ -77,9 +77,9 @@ class _Modes:
     """The candidate modes at one speed: eigenvalues lam (n,), shapes (ndof, n),
     forward fractions ff (n,) and whirl (n,) str, from modal.eigen."""
 
-    def __init__(self, model, bearings, speed, n_candidates):
+    def __init__(self, model, bearings, speed, n_candidates, whirl="synchronous"):
         self.speed = float(speed)
-        r = modal.eigen(model, bearings, self.speed, n_candidates)
+        r = modal.eigen(model, bearings, self.speed, n_candidates, whirl)
         self.lam, self.shapes = r.eigenvalues, r.shapes
         self.ff, self.whirl = r.forward_fraction, r.whirl
 
@@ -131,17 +131,18 @@ def _match(shapes: np.ndarray, b: _Modes):
     return index, best, ambiguous
 
 
-def _step(model, bearings, n_cand, a: _Modes, follow: np.ndarray, speed: float, depth=0):
+def _step(model, bearings, n_cand, a: _Modes, follow: np.ndarray, speed: float, depth=0,
+          whirl="synchronous"):
     """Follow the modes a[follow] (-1: lost) to ``speed``: (_Modes there, indices of
     the followed modes in it, worst MAC of each over the sub-steps)."""
     live = follow >= 0
-    b = _Modes(model, bearings, speed, n_cand)
+    b = _Modes(model, bearings, speed, n_cand, whirl)
     index, best, ambiguous = _match(a.shapes[:, follow[live]], b)
     if ambiguous and depth < MAX_HALVINGS:
         mid, follow_mid, mac_1 = _step(model, bearings, n_cand, a, follow,
-                                       0.5 * (a.speed + speed), depth + 1)
+                                       0.5 * (a.speed + speed), depth + 1, whirl)
         b, follow_b, mac_2 = _step(model, bearings, n_cand, mid, follow_mid, speed,
-                                   depth + 1)
+                                   depth + 1, whirl)
         return b, follow_b, np.fmin(mac_1, mac_2)
     out = np.full(follow.shape, -1)
     worst = np.full(follow.shape, np.nan)
@@ -150,20 +151,22 @@ def _step(model, bearings, n_cand, a: _Modes, follow: np.ndarray, speed: float, 
 
 
 def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
-             neutral_tol: float = modal.NEUTRAL_TOL, progress=None) -> CampbellResult:
+             neutral_tol: float = modal.NEUTRAL_TOL, progress=None,
+             whirl: str = "synchronous") -> CampbellResult:
     """Follow the first ``n_modes`` modes at speeds[0] over ``speeds`` [rad/s]
-    (ascending); see the module docstring. bearings: as for ``modal.eigen``;
+    (ascending); see the module docstring. bearings, whirl: as for ``modal.eigen``
+    (``whirl="modal"``: every candidate mode at its own whirl frequency);
     progress(k, n): called after each speed."""
     speeds = np.asarray(speeds, dtype=float)
     if speeds.ndim != 1 or len(speeds) < 1 or np.any(np.diff(speeds) <= 0):
         raise ValueError("speeds must be ascending")
     n_cand = 2 * n_modes + 2
     n_speed = len(speeds)
-    first = _Modes(model, bearings, speeds[0], n_cand)
+    first = _Modes(model, bearings, speeds[0], n_cand, whirl)
     ndof = first.shapes.shape[0]
     lam = np.full((n_speed, n_modes), complex(np.nan, np.nan))
     ff = np.full((n_speed, n_modes), np.nan)
-    whirl = np.zeros((n_speed, n_modes), np.int8)
+    direction = np.zeros((n_speed, n_modes), np.int8)
     worst = np.full((n_speed, n_modes), np.nan)
     shapes = np.full((n_speed, ndof, n_modes), complex(np.nan, np.nan))
     follow = np.arange(n_modes)
@@ -172,12 +175,13 @@ def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
     here = first
     for i in range(n_speed):
         if i:
-            here, follow, worst[i] = _step(model, bearings, n_cand, here, follow, speeds[i])
+            here, follow, worst[i] = _step(model, bearings, n_cand, here, follow, speeds[i],
+                                           whirl=whirl)
         live = follow >= 0
         lam[i, live] = here.lam[follow[live]]
         ff[i, live] = here.ff[follow[live]]
         w = here.whirl[follow[live]]
-        whirl[i, live] = np.select([w == "forward", w == "backward"], [1, -1], 0)
+        direction[i, live] = np.select([w == "forward", w == "backward"], [1, -1], 0)
         shapes[i][:, live] = here.shapes[:, follow[live]]
         if progress is not None:
             progress(i + 1, n_speed)
@@ -188,7 +192,7 @@ def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
     def mode_at(speed, i, j):
         """Mode j between speeds[i] and speeds[i + 1]: the candidate at ``speed`` whose
         shape matches its shape at either end best."""
-        b = _Modes(model, bearings, speed, n_cand)
+        b = _Modes(model, bearings, speed, n_cand, whirl)
         m = np.fmax(mac(shapes[i][:, [j]], b.shapes)[0],
                     mac(shapes[i + 1][:, [j]], b.shapes)[0])
         return b, int(np.argmax(m))
@@ -206,7 +210,7 @@ def campbell(model, bearings: Sequence, speeds: Sequence[float], n_modes: int,
                 crit_mode.append(j)
     order = np.argsort(crit, kind="stable")
     threshold, from_start = _threshold(speeds, dec, neutral_tol, mode_at)
-    return CampbellResult(speeds, lam, wd, dec, zeta, ff, whirl, worst,
+    return CampbellResult(speeds, lam, wd, dec, zeta, ff, direction, worst,
                           np.asarray(crit, float)[order], np.asarray(crit_mode, int)[order],
                           threshold, from_start, shapes)
 

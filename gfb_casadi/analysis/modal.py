@@ -24,6 +24,7 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg
 
+from gfb_casadi.models.bearings.foil.options import WHIRL_RULES
 from gfb_casadi.models.rotor import (N_DOF_NODE, X, Y, BearingCoefficients,  # noqa: F401
                                      basis, constant_bearing, iso1940_unbalance,
                                      system_matrices)
@@ -156,12 +157,20 @@ def normalise_shapes(shapes: np.ndarray) -> np.ndarray:
 
 
 def eigen(model, bearings: Sequence[BearingCoefficients], speed: float,
-          n_modes: int) -> ModalResult:
+          n_modes: int, whirl: str = "synchronous") -> ModalResult:
     """Damped modes of the rotor on ``bearings`` at ``speed`` [rad/s]: the first
     ``n_modes`` oscillating modes by damped natural frequency. Real eigenvalues and
     pairs with damping ratio >= OVERDAMPED_RATIO go to ``overdamped``. Rigid-body modes
     of an unsupported rotor appear as modes at ~0 rad/s (round-off decides whether as
-    oscillating or real)."""
+    oscillating or real). whirl: "synchronous" (each bearing's ``coefficients(speed)``)
+    or "modal" (frequency-dependent bearings at each mode's own whirl frequency,
+    :mod:`.own_whirl`; the same as synchronous when no bearing depends on frequency)."""
+    if whirl not in WHIRL_RULES:
+        raise ValueError(f"whirl must be one of {WHIRL_RULES}, got {whirl!r}")
+    if whirl == "modal":
+        from gfb_casadi.analysis import own_whirl
+        if own_whirl.frequency_dependent(bearings):
+            return own_whirl.eigen(model, bearings, speed, n_modes)
     m, d, k = system_matrices(model, bearings, speed)
     lam, vec = quadratic_eigen(m, d, k)
     real = np.abs(lam.imag) <= REAL_TOL * np.abs(lam)

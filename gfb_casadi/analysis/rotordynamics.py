@@ -20,13 +20,37 @@ from __future__ import annotations
 
 import numpy as np
 
-from gfb_casadi.analysis import campbell, modal
+from gfb_casadi.analysis import campbell, modal, own_whirl
 from gfb_casadi.analysis.modal import OVERDAMPED_RATIO as OVERDAMPED
 from gfb_casadi.conventions import N_DOF_NODE
 from gfb_casadi.io.results import write_dataset
 
 
-def _modes_at(ctx, spec, speeds, bearings, model):
+def bearings_of(ctx, spec, model, speeds, n_modes):
+    """The rotor bearings' coefficients for the analysis's ``bearing_whirl``: tables at
+    synchronous whirl, or (``modal``, with a foil bearing) also over the whirl band
+    (``whirl_band``, else ``own_whirl.default_band`` for ``n_modes`` modes) at
+    ``whirl_points`` geometrically spaced frequencies. Records the rule and band in
+    ``ctx``'s log; returns (bearings, band (low, high) rad/s or None)."""
+    bearings = ctx.bearing_coefficients(speeds)
+    foil = any(b.type == "foil" for b in ctx.rotor_bearings)
+    if getattr(spec, "bearing_whirl", "synchronous") != "modal" or not foil:
+        return bearings, None
+    band = spec.whirl_band or own_whirl.default_band(model, bearings, speeds, n_modes)
+    ctx.log(f"{spec.name}: bearings at each mode's own whirl frequency, band "
+            f"[{band[0]:.4g}, {band[1]:.4g}] rad/s")
+    nus = np.geomspace(band[0], band[1], spec.whirl_points)
+    return ctx.bearing_coefficients(speeds, nus), band
+
+
+def _whirl_attrs(group, spec, band):
+    group.attrs["bearing_whirl"] = getattr(spec, "bearing_whirl", "synchronous")
+    if band is not None:
+        group.attrs["whirl_band"] = np.asarray(band, float)
+        group.attrs["whirl_band_units"] = "rad/s"
+
+
+def _modes_at(ctx, spec, speeds, bearings, model, rule="synchronous"):
     """Eigen-analysis at each speed, padded to spec.modes with NaN."""
     n, m = len(speeds), spec.modes
     out = {"eigenvalues": np.full((n, m), np.nan + 0j), "whirl": np.zeros((n, m), np.int8),
@@ -36,7 +60,10 @@ def _modes_at(ctx, spec, speeds, bearings, model):
     shapes = np.full((n, m, model.n_node, 2), np.nan + 0j)
     out["n_overdamped"] = np.zeros(n, dtype=int)
     for i, s in enumerate(speeds):
-        r = modal.eigen(model, bearings, float(s), model.M.shape[0])    # all of them
+        if rule == "modal":        # each mode's own iteration: the first modes only
+            r = modal.eigen(model, bearings, float(s), m + 2, rule)
+        else:
+            r = modal.eigen(model, bearings, float(s), model.M.shape[0])    # all of them
         keep = np.flatnonzero(r.damping_ratio < OVERDAMPED)[:m]
         out["n_overdamped"][i] = r.n_overdamped + int(np.sum(r.damping_ratio >= OVERDAMPED))
         k = len(keep)
@@ -88,9 +115,11 @@ def _modes(ctx, spec, group):
     (model, speeds, bearings, modes dict, shapes)."""
     model = ctx.rotor()
     speeds = _speeds_of(spec)
-    bearings = ctx.bearing_coefficients(speeds)
-    out, shapes = _modes_at(ctx, spec, speeds, bearings, model)
+    bearings, band = bearings_of(ctx, spec, model, speeds, spec.modes + 4)
+    whirl = "synchronous" if band is None else "modal"
+    out, shapes = _modes_at(ctx, spec, speeds, bearings, model, whirl)
     _write_modes(group, speeds, out, spec.modes)
+    _whirl_attrs(group, spec, band)
     return model, speeds, bearings, out, shapes
 
 
@@ -156,10 +185,12 @@ def run_campbell(ctx, spec, group) -> bool:
     (:mod:`.campbell`), critical speeds and the threshold speed."""
     model = ctx.rotor()
     speeds = _speeds_of(spec)
-    bearings = ctx.bearing_coefficients(speeds)
+    bearings, band = bearings_of(ctx, spec, model, speeds, 2 * spec.modes + 4)
     c = campbell.campbell(model, bearings, speeds, spec.modes,
                           progress=lambda k, n: ctx.progress(spec.name, k, n,
-                                                             f"{speeds[k - 1]:.4g} rad/s"))
+                                                             f"{speeds[k - 1]:.4g} rad/s"),
+                          whirl="synchronous" if band is None else "modal")
+    _whirl_attrs(group, spec, band)
     out = {"eigenvalues": c.eigenvalues, "damped_frequency": c.damped_frequency,
            "log_decrement": c.log_decrement, "damping_ratio": c.damping_ratio,
            "whirl": c.whirl, "forward_fraction": c.forward_fraction}

@@ -5,7 +5,8 @@ and rotor-bearing system here.
   and :func:`reduced_rotor` (the case's reduction), :func:`static_reactions`;
 - bearings: :func:`linear_table` (a linear bearing's K, C), :func:`foil_bearing` (the
   linear approach), :func:`transient_bearing` (the nonlinear model), :func:`ring`,
-  :func:`foil_table` (a foil bearing's K, C over speed under its load);
+  :func:`foil_table` (a foil bearing's K, C over speed under its load),
+  :func:`foil_whirl_tables` (the same and over whirl frequency too);
 - unbalance: :func:`unbalances` of an analysis (``unbalances`` or an ISO 1940 grade);
 - the nonlinear system: :func:`rotor_bearing_system`.
 
@@ -130,6 +131,18 @@ def foil_table(spec, load_newton: float, speeds) -> CoefficientTable:
     from gfb_casadi.models.bearings.foil.tables import speed_table
     try:
         return speed_table(foil_bearing(spec), load_newton, speeds)
+    except ValueError as err:
+        raise ValueError(f"bearing {spec.name}: {err}") from None
+
+
+def foil_whirl_tables(spec, load_newton: float, speeds, whirl_frequencies):
+    """(synchronous, frequency-dependent) K, C tables of a foil bearing under
+    ``load_newton`` (N, upwards) over ``speeds`` and ``whirl_frequencies`` (rad/s)
+    (``tables.whirl_table``)."""
+    from gfb_casadi.models.bearings.foil.tables import whirl_table
+    try:
+        return whirl_table(foil_bearing(spec), load_newton, speeds, whirl_frequencies,
+                           spec.name)
     except ValueError as err:
         raise ValueError(f"bearing {spec.name}: {err}") from None
 

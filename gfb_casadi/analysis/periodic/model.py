@@ -59,10 +59,47 @@ def rotor_of(data) -> _Matrices:
                      data["master_dofs"])
 
 
-def bearing_tables(ctx, speeds, log=None) -> list[dict]:
+def critical_whirl(ctx, spec, speeds, log=None):
+    """The whirl frequency (n_speed,) rad/s of the least-damped mode of the unexcited
+    rotor (``rotor_data``'s) at each of ``speeds``, each mode at its own whirl frequency
+    (``bearing_whirl: modal``, gfb_casadi/analysis/own_whirl.py), and the rotor bearings'
+    (synchronous, over-whirl) table pairs it used."""
+    from gfb_casadi.analysis import modal
+    from gfb_casadi.analysis.rotordynamics import bearings_of
+    rotor = rotor_of(rotor_data(ctx))
+    n_modes = getattr(spec, "modes", 8)
+    bearings, band = bearings_of(ctx, spec, rotor, speeds, n_modes + 4)
+    nu = np.full(len(speeds), np.nan)
+    for i, s in enumerate(speeds):
+        r = modal.eigen(rotor, bearings, float(s), n_modes, "modal")
+        if len(r.eigenvalues):
+            nu[i] = r.damped_frequency[int(np.argmax(r.eigenvalues.real))]
+    if not np.all(np.isfinite(nu)):
+        raise ValueError(f"{spec.name}: no oscillating mode at "
+                         f"{speeds[~np.isfinite(nu)][0]:.6g} rad/s to take the bearings' "
+                         "whirl frequency from")
+    if log is not None:
+        log(f"{spec.name}: bearings at the least-damped mode's whirl frequency, "
+            f"{nu.min():.4g} to {nu.max():.4g} rad/s over the speed range")
+    return nu, ctx.whirl_tables(speeds, np.geomspace(band[0], band[1], spec.whirl_points))
+
+
+def bearing_tables(ctx, speeds, log=None, spec=None) -> list[dict]:
     """[{name, node, table}] for every rotor bearing: its coefficients at ``speeds``
     (rad/s), B-spline interpolated between them (foil bearings under their static
-    reaction)."""
+    reaction); with ``spec.bearing_whirl == "modal"`` the foil bearings' at the whirl
+    frequency of the unexcited rotor's least-damped mode at each speed
+    (:func:`critical_whirl`; ``whirl_frequency`` (n_speed,) rad/s added to each entry)."""
+    foil = any(b.type == "foil" for b in ctx.rotor_bearings)
+    if foil and getattr(spec, "bearing_whirl", "synchronous") == "modal":
+        nu, pairs = critical_whirl(ctx, spec, np.asarray(speeds, float), log)
+        at = dict(zip(np.asarray(speeds, float).tolist(), nu.tolist()))
+        out = []
+        for b, (sync, whirl) in zip(ctx.rotor_bearings, pairs):
+            table = sync if whirl is None else whirl.at_whirl_of(lambda s: at[s], speeds)
+            out.append({"name": b.name, "node": int(b.node),
+                        "table": table.resampled(speeds), "whirl_frequency": nu})
+        return out
     loads = ctx.static_reactions()
     out = []
     for b, load in zip(ctx.rotor_bearings, loads):
@@ -118,7 +155,7 @@ def model_data(ctx, spec, log=None, earlier=None) -> dict:
     lo, hi = spec.speed_range
     speeds = np.linspace(lo, hi, spec.table_points)
     clearance = [b.geometry.clearance for b in ctx.rotor_bearings if b.type == "foil"]
-    data = dict(rotor_data(ctx), bearings=bearing_tables(ctx, speeds, log),
+    data = dict(rotor_data(ctx), bearings=bearing_tables(ctx, speeds, log, spec),
                 length_scale=float(clearance[0]) if clearance else 1e-5, time_scale=1e-3)
     source = spec.modulation_from
     for b in data["bearings"]:

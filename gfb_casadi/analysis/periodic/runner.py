@@ -52,9 +52,23 @@ def _earlier(ctx, group):
 
 
 def _model_data(ctx, spec, group):
+    """The model data of the analysis; writes the ``bearing_whirl`` attribute and, at each
+    mode's own whirl (``model: linear``), the whirl frequency its bearings were taken at
+    (``bearing_whirl_frequency`` over ``bearing_whirl_speed``)."""
     if spec.model == "nonlinear":
         return pm.nonlinear_model_data(ctx, spec, log=ctx.log)
-    return pm.model_data(ctx, spec, log=ctx.log, earlier=_earlier(ctx, group))
+    data = pm.model_data(ctx, spec, log=ctx.log, earlier=_earlier(ctx, group))
+    group.attrs["bearing_whirl"] = spec.bearing_whirl
+    whirl = [b for b in data["bearings"] if "whirl_frequency" in b]
+    if whirl:
+        speeds = np.linspace(*spec.speed_range, spec.table_points)
+        write_dataset(group, "bearing_whirl_speed", speeds, "rad/s", "rotor speeds of the "
+                      "bearing coefficient tables", dims=["bearing_whirl_speed"])
+        write_dataset(group, "bearing_whirl_frequency", whirl[0]["whirl_frequency"],
+                      "rad/s", "whirl frequency the foil bearings' K and C are taken at: "
+                      "the unexcited rotor's least-damped mode (each mode at its own "
+                      "whirl)", dims=["bearing_whirl_speed"])
+    return data
 
 
 def _failed(value) -> str | None:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gfb_casadi.case.checks import CaseError, join
-from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS
+from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS, WHIRL_RULES
 
 from . import key
 from .limits import (MAX_MODES, MAX_NODES, MAX_NTST, MAX_PHASES, MAX_REVOLUTIONS,
@@ -133,9 +133,31 @@ class _SystemKeys:
         "equivalent `c_f = eta k_f / nu`", default_doc="synchronous (nu = Omega)", gt=0)
 
 
+@dataclass(frozen=True)
+class _WhirlKeys:
+    bearing_whirl: str = key("choice", "synchronous", doc="whirl frequency of the foil "
+                             "bearings' coefficients: `synchronous` (at the speed, the "
+                             "thesis's) or `modal` (each mode's K, C at its own damped "
+                             "frequency; linear bearings: the same either way)",
+                             choices=WHIRL_RULES)
+    whirl_band: tuple | None = key("range", None, "rad/s", "`bearing_whirl: modal`: "
+                                   "`[low, high]` (low > 0) of the whirl frequencies "
+                                   "tabulated; a mode outside it is an error",
+                                   default_doc="0.5x the lowest to 1.5x the highest "
+                                   "synchronous damped frequency at the ends", gt=0)
+    whirl_points: int = key("int", 16, "-", "`bearing_whirl: modal`: whirl frequencies "
+                            "tabulated (geometric spacing over whirl_band)", ge=4,
+                            le=MAX_SPEEDS)
+
+
+def _whirl_rules(v, given, path):
+    if v.get("bearing_whirl", "synchronous") != "modal":
+        _only(given, path, ("whirl_band", "whirl_points"), "bearing_whirl: modal")
+
+
 # ---------------------------------------------------------------- rotor analyses
 @dataclass(frozen=True)
-class ModalSpec(AnalysisSpec):
+class ModalSpec(_WhirlKeys, AnalysisSpec):
     """`modal`: eigenvalues, damped natural frequencies, log decrements, whirl and mode
     shapes of the rotor on its bearings at given speeds (thesis 3.1)."""
     speeds: tuple = key("nums", unit="rad/s", doc="rotor speeds", ge=0, max_items=MAX_SPEEDS)
@@ -145,11 +167,12 @@ class ModalSpec(AnalysisSpec):
     def finish(cls, v, given, path, env):
         _linear_approach_meshes(env, path)
         _static_loads(env, path)
+        _whirl_rules(v, given, path)
         return v
 
 
 @dataclass(frozen=True)
-class CampbellSpec(AnalysisSpec):
+class CampbellSpec(_WhirlKeys, AnalysisSpec):
     """`campbell`: the Campbell diagram, critical speeds and threshold speed of
     instability (thesis 3.1)."""
     speed_range: tuple = key("range", unit="rad/s", doc="`[low, high]`")
@@ -397,8 +420,10 @@ class _PeriodicKeys(AnalysisSpec):
         _either(given, path, "deltas", "delta")
         _either(given, path, "modulation", "modulation_from")
         if v["model"] == "nonlinear":          # the rings excite the foil bearings
-            _only(given, path, ("modulation", "modulation_from", "table_points"),
+            _only(given, path, ("modulation", "modulation_from", "table_points",
+                                "bearing_whirl", "whirl_band", "whirl_points"),
                   "model linear")
+        _whirl_rules(v, given, path)
         if "excitation_frequencies" not in given and "excitation_frequency_range" not in given:
             raise CaseError(join(path, "excitation_frequencies"), "required key missing "
                             "(give excitation_frequencies or excitation_frequency_range)")
@@ -437,7 +462,7 @@ class _PeriodicKeys(AnalysisSpec):
 
 
 @dataclass(frozen=True)
-class ContinuationSpec(_SystemKeys, _UnbalanceKeys, _PeriodicKeys):
+class ContinuationSpec(_SystemKeys, _UnbalanceKeys, _WhirlKeys, _PeriodicKeys):
     """`continuation`: periodic orbits of period `2 pi / Omega_ex` of the parametrically
     excited rotor by collocation, continued in rotor speed with Floquet multipliers and
     bifurcations, one branch per (delta, Omega_ex) (thesis 3.3, Figs 4.3.1-4.3.2).

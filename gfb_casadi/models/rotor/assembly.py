@@ -30,9 +30,14 @@ class BearingCoefficients:
     """Linear bearing at ``node``: ``coefficients(speed) -> (K (2,2) N/m, C (2,2) N s/m)``.
 
     Rows/columns are the node's (x, y); the force on the shaft is ``-K @ [x, y] - C @ [x', y']``.
+    A frequency-dependent bearing also has ``at_whirl(speed, nu)``: K, C for a motion
+    whirling at nu (rad/s), and ``whirl_slope(speed, nu)``: their derivatives in nu;
+    ``coefficients`` is then its synchronous value (nu = speed).
     """
     node: int
     coefficients: Callable[[float], tuple[np.ndarray, np.ndarray]]
+    at_whirl: Callable[[float, float], tuple[np.ndarray, np.ndarray]] | None = None
+    whirl_slope: Callable[[float, float], tuple[np.ndarray, np.ndarray]] | None = None
 
 
 def constant_bearing(node: int, stiffness, damping) -> BearingCoefficients:
@@ -196,8 +201,10 @@ def basis(model) -> np.ndarray | None:
     return getattr(model, "T", None)
 
 
-def bearing_matrices(model, bearings: Sequence[BearingCoefficients], speed: float):
-    """Bearing stiffness and damping (n, n) in the model's coordinates at ``speed`` [rad/s].
+def bearing_matrices(model, bearings: Sequence[BearingCoefficients], speed: float,
+                     whirl: float | None = None):
+    """Bearing stiffness and damping (n, n) in the model's coordinates at ``speed`` [rad/s]
+    (frequency-dependent bearings at the whirl frequency ``whirl`` [rad/s] if given).
 
     For a reduced model (``model.T``, (ndof_full, n)) they are projected: T_b^T K T_b with
     T_b the (2, n) rows of T at the bearing node's (x, y).
@@ -207,7 +214,10 @@ def bearing_matrices(model, bearings: Sequence[BearingCoefficients], speed: floa
     kb = np.zeros((n, n))
     cb = np.zeros((n, n))
     for b in bearings:
-        kxy, cxy = b.coefficients(speed)
+        if whirl is not None and b.at_whirl is not None:
+            kxy, cxy = b.at_whirl(speed, whirl)
+        else:
+            kxy, cxy = b.coefficients(speed)
         rows = N_DOF_NODE * b.node + np.array([X, Y])
         if t is None:
             kb[np.ix_(rows, rows)] += kxy
@@ -219,10 +229,12 @@ def bearing_matrices(model, bearings: Sequence[BearingCoefficients], speed: floa
     return kb, cb
 
 
-def system_matrices(model, bearings: Sequence[BearingCoefficients], speed: float):
+def system_matrices(model, bearings: Sequence[BearingCoefficients], speed: float,
+                    whirl: float | None = None):
     """(M, D, K) of ``M q'' + D q' + K q = F`` at ``speed``: D = C + speed G + C_b,
-    K = K + K_b. Works for a RotorModel and for a reduced model alike."""
-    kb, cb = bearing_matrices(model, bearings, speed)
+    K = K + K_b (bearings at the whirl frequency ``whirl``, see bearing_matrices). Works
+    for a RotorModel and for a reduced model alike."""
+    kb, cb = bearing_matrices(model, bearings, speed, whirl)
     return model.M, model.C + speed * model.G + cb, model.K + kb
 
 

@@ -13,3 +13,6 @@ DEFAULT_CLAMP_WIDTH = 5e-4
 # speeds at which a foil bearing's coefficient table is solved (a Newton solve each): the
 # rotor analyses' tables (coarsened to this many) and the periodic analyses' default
 FOIL_TABLE_POINTS = 25
+# whirl frequency of the coefficients the rotor analyses put on a foil bearing
+# (``bearing_whirl``): at the speed (the thesis's) or at each mode's own
+WHIRL_RULES = ("synchronous", "modal")
