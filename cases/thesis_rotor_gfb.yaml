@@ -3,7 +3,8 @@
 # each bearing's K, C at its static reaction (12.3 N) tabulated over speed at synchronous
 # whirl and interpolated (B-splines); Campbell diagram, critical speeds and the threshold
 # speed of instability (first log decrement through zero).
-# Run: gfb run cases/thesis_rotor_gfb.yaml  (about 10 s: 25 bearing equilibria per table)
+# Run: gfb run cases/thesis_rotor_gfb.yaml  (about a minute: 25 bearing equilibria per
+# table, 32 whirl frequencies per equilibrium for campbell_own_whirl)
 name: thesis_rotor_gfb
 rotor:
   materials:
@@ -40,6 +41,11 @@ bearings:
     model: {couette: central, subambient_forces: discard, clamp_width: 5.0e-4}
 analyses:
   - {name: campbell, type: campbell, speed_range: [100.0, 14000.0], n_speeds: 140, modes: 8}
+  # the same modes with each mode's K, C at its own whirl frequency (issue 14; within 1 %
+  # of the nonlinear model's threshold for the axial-mean foil, tests/analysis/
+  # test_own_whirl.py); the local foil here gives about 2.4 krad/s
+  - {name: campbell_own_whirl, type: campbell, speed_range: [100.0, 5000.0], n_speeds: 50,
+     modes: 8, bearing_whirl: modal}
   - {name: coeffs_gfb1, type: coefficients, bearing: gfb1,        # load: the static reaction
      speeds: [1000.0, 2000.0, 4000.0, 8000.0, 12000.0]}
 # Below about 1000 rad/s (bearing number 0.25) the local-foil bearing cannot carry its
@@ -48,4 +54,4 @@ analyses:
 # (about 10.8 krad/s, synchronous coefficients) is far above the 2.4 krad/s of the
 # nonlinear model's linearisation (cases/thesis_rotor_gfb_nonlinear.yaml, analysis
 # 'stability'): the thesis's synchronous-whirl coefficients misjudge the subsynchronous
-# first mode (whirl ratio about 0.07 at threshold).
+# first mode (whirl ratio about 0.07 at threshold); campbell_own_whirl does not.

@@ -22,14 +22,16 @@ coefficients.py); its direction is in its shape.
 Per mode, from its eigenpair on the synchronous coefficients (``modal.eigen``): Newton's
 method on ``T(lambda) phi = 0``, ``v^H phi = 1`` (nonlinear inverse iteration, Ruhe 1973:
 ``u = T(lambda)^-1 T'(lambda) phi``, ``lambda <- lambda - v^H phi / v^H u``,
-``phi <- u / v^H u``, v the start's shape; the step halved while it does not shrink,
-down to 1/64: the iteration can cycle between two points), with ``T'(lambda) = 2 lambda M + C + Omega G
+``phi <- u / v^H u``, v the start's shape; after FREE_STEPS iterations the step is halved
+while it does not shrink, down to 1/64: the iteration can cycle between two points), with ``T'(lambda) = 2 lambda M + C + Omega G
 + C_b + omega C_b' - i K_b'`` (the derivative of the continued impedance; the
 coefficients' own change with omega is left out of it, so that convergence is fast but
 not quadratic; the root is exact). It follows the start's eigenvector, so that close
 modes keep their identity. Converged when the step is below ``TOL |lambda|``. A whirl
 frequency outside a bearing's tabulated band is an error (ValueError naming the band),
-never an extrapolation.
+never an extrapolation. Where Newton from the synchronous mode fails (high speed, where
+the synchronous coefficients are far from the mode's own), it starts again from two
+fixed-point steps of the whole spectrum with the bearings frozen at the last frequency.
 """
 from __future__ import annotations
 
@@ -42,7 +44,8 @@ from gfb_casadi.models.rotor import (BearingCoefficients, basis, bearing_matrice
                                      system_matrices)
 
 TOL = 1e-10         # relative Newton step |d lambda| / |lambda| at convergence
-MAX_ITER = 50       # Newton iterations per mode
+MAX_ITER = 60       # Newton iterations per mode
+FREE_STEPS = 10     # undamped iterations before steps that do not shrink are halved
 SAME_MODE = 1e-7    # two modes converged to eigenvalues this close (relative) are one
 
 
@@ -71,11 +74,11 @@ def _own_whirl_mode(model, bearings, speed, lam, phi, continued=True):
     converged?)."""
     v = phi.conj() / np.vdot(phi, phi)                   # v^H phi = 1
     alpha, last = 1.0, np.inf
-    for _ in range(MAX_ITER):
+    for it in range(MAX_ITER):
         t, dt = dynamic_stiffness(model, bearings, speed, lam, continued)
         u = np.linalg.solve(t, dt @ phi)
         step = (v @ phi) / (v @ u)
-        if abs(step) > 0.9 * last:          # not contracting (a 2-cycle): damp the step
+        if it >= FREE_STEPS and abs(step) > 0.9 * last:   # not contracting: damp the step
             alpha = max(0.5 * alpha, 1 / 64)
         last = abs(step)
         lam, phi = lam - alpha * step, u / (v @ u)
@@ -84,6 +87,23 @@ def _own_whirl_mode(model, bearings, speed, lam, phi, continued=True):
         if abs(step) <= TOL * abs(lam):
             return lam, phi, True
     return lam, phi, False
+
+
+def _frozen_start(model, bearings, speed, lam, shape, n_modes, rounds=2):
+    """A start for Newton where the synchronous one fails: ``rounds`` fixed-point steps
+    of the whole spectrum with the bearings frozen at the last frequency, each keeping
+    the eigenpair whose full-model shape matches ``shape`` (ndof_full,) best (MAC)."""
+    for _ in range(rounds):
+        w = abs(lam.imag)
+        frozen = [b if b.at_whirl is None else
+                  BearingCoefficients(b.node, lambda s, b=b, w=w: b.at_whirl(s, w))
+                  for b in bearings]
+        r = modal.eigen(model, frozen, speed, n_modes)
+        num = np.abs(shape.conj() @ r.shapes) ** 2
+        den = np.vdot(shape, shape).real * np.sum(np.abs(r.shapes) ** 2, axis=0)
+        j = int(np.argmax(num / den))
+        lam, shape = r.eigenvalues[j], r.shapes[:, j]
+    return lam, shape
 
 
 def eigen(model, bearings, speed: float, n_modes: int,
@@ -97,12 +117,18 @@ def eigen(model, bearings, speed: float, n_modes: int,
     start = modal.eigen(model, bearings, speed, n_modes + 2)
     t = basis(model)
     lams, phis = [], []
-    for lam0, shape in zip(start.eigenvalues, start.shapes.T):
+    def newton(lam0, shape):
         phi = shape if t is None else np.linalg.lstsq(t, shape, rcond=None)[0]
         try:
-            lam, z, ok = _own_whirl_mode(model, bearings, speed, lam0, phi, continued)
-        except np.linalg.LinAlgError:       # T exactly singular: lambda is the root
-            lam, z, ok = lam0, phi, False
+            return _own_whirl_mode(model, bearings, speed, lam0, phi, continued)
+        except np.linalg.LinAlgError:       # T exactly singular to rounding
+            return lam0, phi, False
+
+    for lam0, shape in zip(start.eigenvalues, start.shapes.T):
+        lam, z, ok = newton(lam0, shape)
+        if not ok:                          # far from the synchronous mode: start nearer
+            lam, z, ok = newton(*_frozen_start(model, bearings, speed, lam0, shape,
+                                               n_modes + 2))
         if not ok:
             warnings.warn(f"own-whirl iteration of the mode at {lam0.imag:.6g} rad/s did "
                           f"not converge at {speed:.6g} rad/s; mode left out", RuntimeWarning)
@@ -130,11 +156,15 @@ def eigen(model, bearings, speed: float, n_modes: int,
 
 def default_band(model, bearings, speeds, n_modes: int) -> tuple[float, float]:
     """Whirl band (low, high) rad/s to tabulate for ``n_modes`` modes over ``speeds``:
-    0.5 times the lowest and 1.5 times the highest damped frequency of the first
-    ``n_modes`` modes on the synchronous coefficients at the first and last speed."""
+    0.1 times the lowest and 3 times the highest damped frequency of the first
+    ``n_modes`` modes on the synchronous coefficients at the first and last speed (at
+    high speed the least-damped mode of a gas-bearing rotor whirls well below its
+    synchronous-coefficient frequency: 160 rad/s against 540 rad/s at 6 krad/s on the
+    thesis rotor; the highest candidate modes of a Campbell diagram move up by more than
+    1.5 times)."""
     wd = np.concatenate([modal.eigen(model, bearings, float(s), n_modes).damped_frequency
                          for s in (np.min(speeds), np.max(speeds))])
     wd = wd[np.isfinite(wd) & (wd > 0)]
     if wd.size == 0:
         raise ValueError("no oscillating mode to set the whirl band from: give whirl_band")
-    return 0.5 * float(wd.min()), 1.5 * float(wd.max())
+    return 0.1 * float(wd.min()), 3.0 * float(wd.max())

@@ -60,27 +60,40 @@ def rotor_of(data) -> _Matrices:
 
 
 def critical_whirl(ctx, spec, speeds, log=None):
-    """The whirl frequency (n_speed,) rad/s of the least-damped mode of the unexcited
-    rotor (``rotor_data``'s) at each of ``speeds``, each mode at its own whirl frequency
+    """The whirl frequency (n_speed,) rad/s of the critical mode of the unexcited rotor
+    (``rotor_data``'s) at each of ``speeds``, every mode at its own whirl frequency
     (``bearing_whirl: modal``, gfb_casadi/analysis/own_whirl.py), and the rotor bearings'
-    (synchronous, over-whirl) table pairs it used."""
-    from gfb_casadi.analysis import modal
+    (synchronous, over-whirl) table pairs it used. The critical mode: the one that turns
+    unstable first (the lowest log decrement at the first speed where one is negative; if
+    none is, the lowest over ``speeds``), followed by its shape (a Campbell diagram), so
+    that the bearings keep one mode's frequency where the least-damped mode changes;
+    where it is lost (no own-whirl root, or no match), the frequency at the nearest speed
+    where it is known (logged)."""
+    from gfb_casadi.analysis import campbell
     from gfb_casadi.analysis.rotordynamics import bearings_of
     rotor = rotor_of(rotor_data(ctx))
     n_modes = getattr(spec, "modes", 8)
-    bearings, band = bearings_of(ctx, spec, rotor, speeds, n_modes + 4)
-    nu = np.full(len(speeds), np.nan)
-    for i, s in enumerate(speeds):
-        r = modal.eigen(rotor, bearings, float(s), n_modes, "modal")
-        if len(r.eigenvalues):
-            nu[i] = r.damped_frequency[int(np.argmax(r.eigenvalues.real))]
-    if not np.all(np.isfinite(nu)):
-        raise ValueError(f"{spec.name}: no oscillating mode at "
-                         f"{speeds[~np.isfinite(nu)][0]:.6g} rad/s to take the bearings' "
-                         "whirl frequency from")
+    bearings, band = bearings_of(ctx, spec, rotor, speeds, 2 * n_modes + 4)
+    c = campbell.campbell(rotor, bearings, speeds, n_modes, whirl="modal")
+    dec = np.where(np.isfinite(c.log_decrement), c.log_decrement, np.inf)
+    unstable = np.flatnonzero((dec < 0).any(axis=1))
+    row = dec[unstable[0]] if unstable.size else dec.min(axis=0)
+    j = int(np.argmin(row))
+    lowest = dec.min(axis=0)
+    nu = c.damped_frequency[:, j]
+    known = np.isfinite(nu)
+    if not known.any():
+        raise ValueError(f"{spec.name}: no own-whirl critical mode over the speed range")
+    if not known.all():         # where it is lost: the nearest speed's frequency, said
+        if log is not None:
+            log(f"{spec.name}: the critical mode is lost at "
+                f"{speeds[~known][0]:.6g} rad/s; the bearings keep the whirl frequency of "
+                "the nearest speed where it is known")
+        nu = np.interp(speeds, speeds[known], nu[known])
     if log is not None:
-        log(f"{spec.name}: bearings at the least-damped mode's whirl frequency, "
-            f"{nu.min():.4g} to {nu.max():.4g} rad/s over the speed range")
+        log(f"{spec.name}: bearings at the whirl frequency of the critical mode (its log "
+            f"decrement down to {lowest[j]:.3g}), {nu.min():.4g} to {nu.max():.4g} rad/s "
+            "over the speed range")
     return nu, ctx.whirl_tables(speeds, np.geomspace(band[0], band[1], spec.whirl_points))
 
 
@@ -88,7 +101,7 @@ def bearing_tables(ctx, speeds, log=None, spec=None) -> list[dict]:
     """[{name, node, table}] for every rotor bearing: its coefficients at ``speeds``
     (rad/s), B-spline interpolated between them (foil bearings under their static
     reaction); with ``spec.bearing_whirl == "modal"`` the foil bearings' at the whirl
-    frequency of the unexcited rotor's least-damped mode at each speed
+    frequency of the unexcited rotor's critical mode at each speed
     (:func:`critical_whirl`; ``whirl_frequency`` (n_speed,) rad/s added to each entry)."""
     foil = any(b.type == "foil" for b in ctx.rotor_bearings)
     if foil and getattr(spec, "bearing_whirl", "synchronous") == "modal":

@@ -66,8 +66,8 @@ def _model_data(ctx, spec, group):
                       "bearing coefficient tables", dims=["bearing_whirl_speed"])
         write_dataset(group, "bearing_whirl_frequency", whirl[0]["whirl_frequency"],
                       "rad/s", "whirl frequency the foil bearings' K and C are taken at: "
-                      "the unexcited rotor's least-damped mode (each mode at its own "
-                      "whirl)", dims=["bearing_whirl_speed"])
+                      "the unexcited rotor's critical mode (the first to turn unstable, "
+                      "each mode at its own whirl)", dims=["bearing_whirl_speed"])
     return data
 
 

@@ -143,9 +143,9 @@ class _WhirlKeys:
     whirl_band: tuple | None = key("range", None, "rad/s", "`bearing_whirl: modal`: "
                                    "`[low, high]` (low > 0) of the whirl frequencies "
                                    "tabulated; a mode outside it is an error",
-                                   default_doc="0.5x the lowest to 1.5x the highest "
+                                   default_doc="0.1x the lowest to 3x the highest "
                                    "synchronous damped frequency at the ends", gt=0)
-    whirl_points: int = key("int", 16, "-", "`bearing_whirl: modal`: whirl frequencies "
+    whirl_points: int = key("int", 40, "-", "`bearing_whirl: modal`: whirl frequencies "
                             "tabulated (geometric spacing over whirl_band)", ge=4,
                             le=MAX_SPEEDS)
 
