@@ -198,11 +198,15 @@ class RotorBearingSystem:
         return y
 
     # ---- model ------------------------------------------------------------------------
-    def expressions(self, t, y, p, phase=None):
+    def expressions(self, t, y, p, phase=None, external=None):
         """Right-hand side ``dy/dtau`` (SX/MX, n_state) and the bearing forces (SI,
         (2 * n_bearing,)) for dimensionless time ``t``, state ``y``, parameters ``p``.
         ``phase``: ``(s, c)`` of the ring excitation; default
-        ``(sin, cos)(excitation_frequency_bar t)`` (excited systems only)."""
+        ``(sin, cos)(excitation_frequency_bar t)`` (excited systems only).
+        ``external``: {bearing index: (state_rate, force)} symbols standing for those
+        foil bearings' outputs; their input expressions (state, journal, omega_bar,
+        foil_damping[, base, base_rate]) are then stored under ``external["inputs"][i]``
+        (the mapped full-film path, :attr:`functions`)."""
         c, lam, F0, n = self.length_scale, self.time_scale, self.force_scale, self.n
         M, K, C, G = (np.asarray(getattr(self.rotor, a), float) for a in ("M", "K", "C", "G"))
         Mb, Kb = M * c * lam ** 2 / F0, K * c / F0
@@ -222,7 +226,7 @@ class RotorBearingSystem:
             rows = self.T[[N_DOF_NODE * u.node, N_DOF_NODE * u.node + 1]]
             Fbar = Fbar + p[2] * (ca.DM(rows.T) @ ca.vertcat(fx, fy))
         rates, forces = [], []
-        for b, off in zip(self.bearings, self.offsets):
+        for i, (b, off) in enumerate(zip(self.bearings, self.offsets)):
             Tb = ca.DM(self.bearing_rows(b))
             jx, jv = Tb @ x, Tb @ v                                # /c, /(c Lambda)
             if isinstance(b, LinearBearing):
@@ -236,16 +240,19 @@ class RotorBearingSystem:
                       if self.foil_damping_frequency is None else self.foil_damping_frequency)
                 cf = m.foil_damping(nu / m.time_scale) if not m.rigid_foil else 1.0
                 journal = ca.vertcat(cr * jx, cr * lr * jv)
-                if b.ring is None:
-                    ds, fb = m.function(s, journal, speed / m.time_scale, cf)
-                else:                                    # thesis 2.5.6-2.5.7
+                args = (s, journal, speed / m.time_scale, cf)
+                if b.ring is not None:                   # thesis 2.5.6-2.5.7
                     sn, cs = ((ca.sin(p[4] * t), ca.cos(p[4] * t)) if phase is None
                               else phase)
                     qr, dqr = b.ring.displacement_sc(m.theta, sn, cs, p[5] * b.ring_dh)
                     base = qr / m.clearance                          # q_r / c_b
                     rate = dqr * (p[4] * lr / m.clearance)           # d(q_r/c_b)/dtau_b
-                    ds, fb = m.function_with_base(s, journal, speed / m.time_scale, cf,
-                                                  base, rate)
+                    args = args + (base, rate)
+                if external is not None and i in external:
+                    external.setdefault("inputs", {})[i] = args
+                    ds, fb = external[i]
+                else:
+                    ds, fb = (m.function if b.ring is None else m.function_with_base)(*args)
                 rates.append(ds / lr)                    # d/dtau = (1/lr) d/dtau_b
                 f_si = fb * m.force_scale
             forces.append(f_si)
@@ -290,15 +297,27 @@ class RotorBearingSystem:
                 "param_names": list(self.param_names)}
 
     @cached_property
+    def mapped(self):
+        """With full-film bearings: their functions as mapped calls
+        (:class:`gfb_casadi.models.mapped_system.MappedSystem`), else None (one flat SX
+        graph). The flat graph of the full film made C that took minutes to compile."""
+        from gfb_casadi.models.mapped_system import MappedSystem, full_film_bearings
+        return MappedSystem(self) if full_film_bearings(self) else None
+
+    @cached_property
     def functions(self) -> dict[str, ca.Function]:
         """Code-generated ``<name>_f(t, y, p) -> f``, ``<name>_jac(t, y, p) -> (f, dfdy)``
-        and ``<name>_forces(t, y, p) -> forces`` (SI, N, (2 n_bearing,))."""
-        t, y, p, rhs, forces = self.symbols
+        and ``<name>_forces(t, y, p) -> forces`` (SI, N, (2 n_bearing,)); with full-film
+        bearings built by :attr:`mapped` (the same values)."""
         nm = self.name
-        f = ca.Function(f"{nm}_f", [t, y, p], [rhs], ["t", "y", "p"], ["f"])
-        jac = ca.Function(f"{nm}_jac", [t, y, p], [rhs, ca.jacobian(rhs, y)],
-                          ["t", "y", "p"], ["f", "dfdy"])
-        fo = ca.Function(f"{nm}_forces", [t, y, p], [forces], ["t", "y", "p"], ["forces"])
+        if self.mapped is not None:
+            f, jac, fo = self.mapped.rhs_functions()
+        else:
+            t, y, p, rhs, forces = self.symbols
+            f = ca.Function(f"{nm}_f", [t, y, p], [rhs], ["t", "y", "p"], ["f"])
+            jac = ca.Function(f"{nm}_jac", [t, y, p], [rhs, ca.jacobian(rhs, y)],
+                              ["t", "y", "p"], ["f", "dfdy"])
+            fo = ca.Function(f"{nm}_forces", [t, y, p], [forces], ["t", "y", "p"], ["forces"])
         if not self.compiled:
             return {fun.name(): fun for fun in (f, jac, fo)}
         return compile_functions([f, jac, fo], nm)
@@ -308,18 +327,26 @@ class RotorBearingSystem:
         """``<name>_dae(t, x, z, p, u) -> (ode, alg, quad, zero)``, the oracle CasADi's
         integrators expect, compiled with its Jacobian (``jac_<name>_dae``, found by the
         loaded library) so that CVODES runs on generated C; VM when ``compiled=False``."""
-        t, y, p, rhs, _ = self.symbols
-        z, u, e = ca.SX.sym("z", 0), ca.SX.sym("u", 0), ca.SX(0, 1)
-        f = ca.Function(f"{self.name}_dae", [t, y, z, p, u], [rhs, e, e, e],
-                        ["t", "x", "z", "p", "u"], ["ode", "alg", "quad", "zero"])
+        if self.mapped is not None:
+            f, jac = self.mapped.dae_functions()
+        else:
+            t, y, p, rhs, _ = self.symbols
+            z, u, e = ca.SX.sym("z", 0), ca.SX.sym("u", 0), ca.SX(0, 1)
+            f = ca.Function(f"{self.name}_dae", [t, y, z, p, u], [rhs, e, e, e],
+                            ["t", "x", "z", "p", "u"], ["ode", "alg", "quad", "zero"])
+            jac = None
         if not self.compiled:
             return f
-        return compile_functions([f, f.jacobian()], f"{self.name}_dae")[f.name()]
+        jac = f.jacobian() if jac is None else jac
+        return compile_functions([f, jac], f"{self.name}_dae")[f.name()]
 
     def vm_functions(self) -> dict[str, ca.Function]:
         """The same functions in CasADi's virtual machine (for benchmarks)."""
-        t, y, p, rhs, _ = self.symbols
         nm = self.name
+        if self.mapped is not None:
+            f, jac, _ = self.mapped.rhs_functions()
+            return {"f": f, "jac": jac}
+        t, y, p, rhs, _ = self.symbols
         return {"f": ca.Function(f"{nm}_f", [t, y, p], [rhs], ["t", "y", "p"], ["f"]),
                 "jac": ca.Function(f"{nm}_jac", [t, y, p], [rhs, ca.jacobian(rhs, y)],
                                    ["t", "y", "p"], ["f", "dfdy"])}

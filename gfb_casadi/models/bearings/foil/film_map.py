@@ -71,8 +71,8 @@ class MappedFilm:
     # ---- the column ------------------------------------------------------------------
     def _column_functions(self):
         """(g, g_jac), n_w: SX Functions of one column ``(w (n_w,), d (6,))``: g ->
-        outputs (n_out,); g_jac -> the nonzeros of dg/dw (nnz_loc,), in the CCS order of
-        ``self.local_sparsity``."""
+        outputs (n_out,); g_jac -> (outputs, the nonzeros of dg/dw (nnz_loc,) in the CCS
+        order of ``self.local_sparsity``)."""
         m, nz, d = self.m, self.nz, self.m.clamp_width
         P = ca.SX.sym("P", nz + 1, 3)
         parts = [ca.vec(P)]
@@ -101,8 +101,8 @@ class MappedFilm:
         jac = ca.jacobian(out, w)
         self.local_sparsity = jac.sparsity()
         g = ca.Function(f"{self.tag}_col", [w, dat], [out], ["w", "d"], ["out"])
-        gj = ca.Function(f"{self.tag}_col_jac", [w, dat], [ca.vertcat(*jac.nonzeros())],
-                         ["w", "d"], ["jac_nz"])
+        gj = ca.Function(f"{self.tag}_col_jac", [w, dat], [out, ca.vertcat(*jac.nonzeros())],
+                         ["w", "d"], ["out", "jac_nz"])
         return (g, gj), w.numel()
 
     def _column_expressions(self, P, Q, jn, ob, cf, qr, qrt, qre, cos, sin, d):
@@ -159,7 +159,8 @@ class MappedFilm:
         rate = ((0.5 * res - pi * hti[:, :-1]) / hi).T
         clip = (lambda v: smooth_max(v, d)) if m.subambient_forces == "discard" else (lambda v: v)
         gauge = clip(p[1:2, :-1] - 1) @ ca.DM(wz[:-1])
-        return [rate, *foil, gauge * cos[1], gauge * sin[1]]
+        fac = -2 * grid.dtheta                          # Fbar = -2 dtheta sum gauge (cos, sin)
+        return [rate, *foil, fac * (gauge * cos[1]), fac * (gauge * sin[1])]
 
     # ---- gathers and scatters -----------------------------------------------------------
     def _gather_index(self) -> np.ndarray:
@@ -220,17 +221,19 @@ class MappedFilm:
         loc_r, loc_c = self.local_sparsity.get_triplet()
         loc_r, loc_c = np.asarray(loc_r), np.asarray(loc_c)
         nloc = loc_r.size
-        fac = np.where(loc_r >= self.n_out - 2, -2.0 * 2 * np.pi / self.n, 1.0)
         R = rows[loc_r, :]                                             # (nloc, n_cols)
         C = self._idx[loc_c, :]
         pos = np.arange(nloc)[:, None] + nloc * np.arange(self.n_cols)[None, :]
         keep = C < self.n_var                                          # constants: no entry
         R, C, pos = R[keep], C[keep], pos[keep]
-        F = np.broadcast_to(fac[:, None], keep.shape)[keep]
         nrow = self.n_state + 2
         key, where = np.unique(C * nrow + R, return_inverse=True)     # CCS order
         sp = ca.Sparsity.triplet(nrow, self.n_var, (key % nrow).tolist(), (key // nrow).tolist())
-        S = ca.DM(scipy.sparse.csc_matrix((F, (where, pos)),
+        if key.size == pos.size:                      # one local entry each: a selection
+            select = np.empty(key.size, dtype=np.int64)
+            select[where] = pos
+            return rows, sp, select
+        S = ca.DM(scipy.sparse.csc_matrix((np.ones(pos.size), (where, pos)),
                                           shape=(key.size, nloc * self.n_cols)))
         return rows, sp, S
 
@@ -252,19 +255,24 @@ class MappedFilm:
         D = ca.DM(np.vstack([np.cos(th[np.arange(3)[:, None] + np.arange(self.n_cols)]),
                              np.sin(th[np.arange(3)[:, None] + np.arange(self.n_cols)])]))
         out = g.map(f"{self.tag}_map", "serial", self.n_cols, [], [])(W, D)
+        fun = ca.Function(f"{self.tag}", ins, list(self._outputs(out)), names,
+                          ["state_rate", "force"])
+        out, jl = gj.map(f"{self.tag}_jac_map", "serial", self.n_cols, [], [])(W, D)
+        if isinstance(self._scatter, np.ndarray):
+            nz = ca.vec(jl)[self._scatter.tolist()]
+        else:
+            nz = ca.mtimes(self._scatter, ca.vec(jl))
+        jac = ca.Function(f"{self.tag}_jac", ins, [*self._outputs(out), ca.MX(self._sp, nz)],
+                          names, ["state_rate", "force", "jacobian"])
+        return fun, jac
+
+    def _outputs(self, out):
+        """(state_rate (n_state,), Fbar (2,)) from the mapped column outputs (n_out, n_cols)."""
         nr = self.nz + self.n_foil_out
         order = np.argsort(self._rows[:nr, :].T.ravel())               # column-major -> state
-        flat = ca.vec(out[:nr, :])
-        rate = flat[order.tolist()]
-        dth = 2 * np.pi / self.n
-        force = -2 * dth * ca.sum2(out[nr:, :]).T
-        force = ca.vertcat(force[0], force[1])
-        jl = gj.map(f"{self.tag}_jac_map", "serial", self.n_cols, [], [])(W, D)
-        J = ca.MX(self._sp, ca.mtimes(self._scatter, ca.vec(jl)))
-        fun = ca.Function(f"{self.tag}", ins, [rate, force], names, ["state_rate", "force"])
-        jac = ca.Function(f"{self.tag}_jac", ins, [rate, force, J], names,
-                          ["state_rate", "force", "jacobian"])
-        return fun, jac
+        rate = ca.vec(out[:nr, :])[order.tolist()]
+        force = ca.sum2(out[nr:, :])
+        return rate, force
 
 
 @lru_cache(maxsize=16)
