@@ -17,6 +17,8 @@ those of the flat graph's ``jacobian(rhs, y)`` (to rounding).
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
+import scipy.sparse
 
 from gfb_casadi.models.bearings.foil.film_map import mapped_film
 
@@ -48,7 +50,7 @@ class MappedSystem:
                       for i in self.full}
         ext = {i: (ca.SX.sym(f"rate_{i}", self.films[i].n_state), ca.SX.sym(f"force_{i}", 2))
                for i in self.full}
-        rhs, forces = system.expressions(t, y, p, external=ext)
+        rhs, forces = system.expressions(t, y, p, external=ext, folded=True)
         B = [ca.vertcat(*ext[i]) for i in self.full]
         V = [ca.vertcat(*ext["inputs"][i]) for i in self.full]
         tp = [t, y, p]
@@ -64,6 +66,31 @@ class MappedSystem:
         self.inner_jac = ca.Function(
             f"{nm}_inner_jac", tp, [ca.jacobian(v, x) for v in V for x in tp], IN_NAMES,
             [f"dv_{i}d{x}" for i in self.full for x in IN_NAMES])
+        self._chain = self._constant_chain(rhs, y, B, V)
+        self._dfdy_map = None
+
+    @staticmethod
+    def _constant_chain(rhs, y, B, V):
+        """``(dR/dB_k, dV_k/dy)`` as DM when all are constant (rotor coupled linearly to the
+        bearings, journals linear in y: every system without a ring phase in y), else None."""
+        mats = [ca.jacobian(rhs, b) for b in B] + [ca.jacobian(v, y) for v in V]
+        if not all(m.is_constant() for m in mats):
+            return None
+        mats = [ca.evalf(m) for m in mats]
+        return mats[:len(B)], mats[len(B):]
+
+    def _dfdy_linear_map(self, sp_y, sp_jacs, sp_out):
+        """Constant sparse L with ``nz(dfdy) = L @ [nz(dR/dy); nz(J_1); ..]`` (CCS orders):
+        dR/dy placed, and ``vec(C1 J C2) = (C2^T kron C1) vec(J)`` with the constant
+        ``C1 = dR/dB_k``, ``C2 = dV_k/dy`` restricted to the nonzeros of J_k and of dfdy."""
+        nrow = sp_out.size1()
+        out_lin = _linear_index(sp_out)                  # ascending (column-major)
+        blocks = [_placement(out_lin, _linear_index(sp_y))]
+        for C1, C2, sp in zip(*self._chain, sp_jacs):
+            K = scipy.sparse.kron(C2.sparse().T, C1.sparse(), format="csr")
+            assert K.shape[0] == nrow * sp_out.size2()
+            blocks.append(K[out_lin, :].tocsc()[:, _linear_index(sp)])
+        return ca.DM(scipy.sparse.hstack(blocks, format="csc"))
 
     def _split(self, i, v):
         """The film inputs (state, journal, omega_bar, cf_bar[, base, base_rate]) of V_i."""
@@ -105,6 +132,12 @@ class MappedSystem:
             d = dR[k]
             for n, jac in enumerate(J):
                 d = d + ca.mtimes(dR[3 + n], ca.mtimes(jac, dV[3 * n + k]))
+            if x == "y" and self._chain is not None:     # the same, as one sparse product
+                if self._dfdy_map is None:
+                    self._dfdy_map = self._dfdy_linear_map(
+                        dR[1].sparsity(), [j.sparsity() for j in J], d.sparsity())
+                nz = ca.vertcat(*(_nonzeros(m) for m in [dR[1], *J]))
+                d = ca.MX(d.sparsity(), ca.mtimes(self._dfdy_map, nz))
             out[x] = d
         return rhs, forces, out
 
@@ -145,3 +178,22 @@ class MappedSystem:
         jac = ca.Function(f"jac_{name}", ins + nominal, blocks,
                           in_names + [f"out_{k}" for k in outs], names)
         return [f, jac]
+
+
+def _nonzeros(m: ca.MX) -> ca.MX:
+    """The nonzeros of ``m`` as a column (CCS order), without a copy."""
+    return ca.sparsity_cast(m, ca.Sparsity.dense(m.nnz(), 1))
+
+
+def _linear_index(sp: ca.Sparsity) -> np.ndarray:
+    """Column-major linear index ``col * n_row + row`` of each nonzero (CCS order)."""
+    rows, cols = sp.get_triplet()
+    return np.asarray(cols, dtype=np.int64) * sp.size1() + np.asarray(rows, dtype=np.int64)
+
+
+def _placement(out_lin: np.ndarray, lin: np.ndarray) -> scipy.sparse.csc_matrix:
+    """0/1 matrix (len(out_lin), len(lin)) putting each entry at its place in out_lin."""
+    pos = np.searchsorted(out_lin, lin)
+    assert np.array_equal(out_lin[pos], lin)
+    return scipy.sparse.csc_matrix((np.ones(lin.size), (pos, np.arange(lin.size))),
+                                   shape=(out_lin.size, lin.size))

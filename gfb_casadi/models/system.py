@@ -198,7 +198,7 @@ class RotorBearingSystem:
         return y
 
     # ---- model ------------------------------------------------------------------------
-    def expressions(self, t, y, p, phase=None, external=None):
+    def expressions(self, t, y, p, phase=None, external=None, folded=False):
         """Right-hand side ``dy/dtau`` (SX/MX, n_state) and the bearing forces (SI,
         (2 * n_bearing,)) for dimensionless time ``t``, state ``y``, parameters ``p``.
         ``phase``: ``(s, c)`` of the ring excitation; default
@@ -206,7 +206,10 @@ class RotorBearingSystem:
         ``external``: {bearing index: (state_rate, force)} symbols standing for those
         foil bearings' outputs; their input expressions (state, journal, omega_bar,
         foil_damping[, base, base_rate]) are then stored under ``external["inputs"][i]``
-        (the mapped full-film path, :attr:`functions`)."""
+        (the mapped full-film path, :attr:`functions`). ``folded``: the acceleration as
+        ``M^-1 F - (M^-1 K) x - (M^-1 C) v - Obar (M^-1 G) v`` with the constant products
+        taken in numpy (the same to rounding; its Jacobian in v then costs O(n^2)
+        operations instead of O(n^3); the flat graph keeps the former order)."""
         c, lam, F0, n = self.length_scale, self.time_scale, self.force_scale, self.n
         M, K, C, G = (np.asarray(getattr(self.rotor, a), float) for a in ("M", "K", "C", "G"))
         Mb, Kb = M * c * lam ** 2 / F0, K * c / F0
@@ -257,7 +260,11 @@ class RotorBearingSystem:
                 f_si = fb * m.force_scale
             forces.append(f_si)
             Fbar = Fbar + (Tb.T @ f_si) / F0
-        acc = ca.DM(Minv) @ (Fbar - ca.DM(Kb) @ x - (ca.DM(Cb) + ob * ca.DM(Gb)) @ v)
+        if folded:                                 # the constant products taken first
+            acc = (ca.DM(Minv) @ Fbar - ca.DM(Minv @ Kb) @ x - ca.DM(Minv @ Cb) @ v
+                   - ob * (ca.DM(Minv @ Gb) @ v))
+        else:
+            acc = ca.DM(Minv) @ (Fbar - ca.DM(Kb) @ x - (ca.DM(Cb) + ob * ca.DM(Gb)) @ v)
         return ca.vertcat(v, acc, *rates), ca.vertcat(*forces)
 
     @cached_property

@@ -1,0 +1,170 @@
+"""Cold code generation + compilation of the rotor system on full-film bearings (issue 14).
+
+    python benchmarks/codegen_full.py [--case CASE.yaml] [--flat] [--dae] [--no-eval]
+
+Builds the system of the case (default cases/thesis_rotor_gfb_nonlinear.yaml) with every
+foil bearing on the full 2-D film model and prints the seconds of each phase: the
+expression graph, the CasADi Functions (with the Jacobian), the C generation and the C
+compiler; then, with an empty cache (a fresh ``GFB_CASADI_CACHE``), the end-to-end time
+of ``system.functions`` (f, jac, forces: generated, compiled and loaded), and with
+``--dae`` that of ``system.dae_function`` (the CVODES oracle and its Jacobian). Then the
+time of one rhs and one rhs + sparse Jacobian evaluation (mapped over 200 points).
+``--flat`` measures the phases of the former single flat SX graph instead (minutes).
+Timings are wall-clock on a possibly shared machine. Last line: ``RESULT codegen_full_s=..``.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+import types
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import casadi as ca  # noqa: E402
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from gfb_casadi import codegen  # noqa: E402
+from gfb_casadi.case import load_case  # noqa: E402
+from gfb_casadi.run import RunContext  # noqa: E402
+
+SPEC = types.SimpleNamespace(bearing_model="full", foil_damping_frequency=None)
+
+
+class Clock:
+    """Named phase timer: ``with clock("phase"): ...``; ``rows`` keeps (name, s)."""
+
+    def __init__(self):
+        self.rows = []
+
+    def __call__(self, name):
+        clock = self
+
+        class _Phase:
+            def __enter__(self):
+                self.t0 = time.perf_counter()
+
+            def __exit__(self, *exc):
+                clock.rows.append((name, time.perf_counter() - self.t0))
+                print(f"  {name:34s} {clock.rows[-1][1]:8.2f} s", flush=True)
+        return _Phase()
+
+
+def build_system(case_path):
+    ctx = RunContext(load_case(case_path), ".", quiet=True)
+    return ctx.system(SPEC)
+
+
+def flat_functions(system, clock):
+    """The former construction: one flat SX graph and its SX Jacobian."""
+    with clock("expression graph (SX)"):
+        t, y, p, rhs, forces = system.symbols
+    nm, names = system.name, ["t", "y", "p"]
+    with clock("ca.Function f, forces"):
+        f = ca.Function(f"{nm}_f", [t, y, p], [rhs], names, ["f"])
+        fo = ca.Function(f"{nm}_forces", [t, y, p], [forces], names, ["forces"])
+    with clock("Jacobian expression"):
+        J = ca.jacobian(rhs, y)
+    with clock("ca.Function jac"):
+        jac = ca.Function(f"{nm}_jac", [t, y, p], [rhs, J], names, ["f", "dfdy"])
+    return [f, jac, fo]
+
+
+def mapped_functions(system, clock):
+    """The mapped construction (models/mapped_system.py)."""
+    with clock("expression graphs (column, rotor)"):
+        mapped = system.mapped
+    with clock("ca.Function f, jac, forces"):
+        return mapped.rhs_functions()
+
+
+def phases(system, funs, clock):
+    """C generation and compilation of ``funs``, in a throwaway directory."""
+    with clock("C generation"):
+        source = codegen.generate_c(funs, system.name)
+    print(f"  C source: {len(source) / 1e6:.2f} MB, {source.count(chr(10))} lines")
+    with tempfile.TemporaryDirectory() as tmp:
+        with clock(f"C compiler ({' '.join(codegen.compiler() + list(codegen.CFLAGS))})"):
+            ok = codegen._compile(source, Path(tmp) / "lib.so", codegen.compiler())
+    if not ok:
+        raise SystemExit("compilation failed")
+
+
+def best_time(fun, repeat=5, number=3):
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fun()
+        best = min(best, (time.perf_counter() - t0) / number)
+    return best
+
+
+def evaluation(system, functions, n_map=200):
+    """(rhs s, rhs + Jacobian s) per point, mapped over ``n_map`` points."""
+    nm = system.name
+    y = system.rest_state()
+    y[:2 * system.n] += 1e-3 * np.random.default_rng(0).standard_normal(2 * system.n)
+    p = system.params(1000.0)
+    Y = np.repeat(y[:, None], n_map, axis=1)
+    fm = functions[f"{nm}_f"].map(n_map, "serial")
+    jm = functions[f"{nm}_jac"].map(n_map, "serial")
+    t = np.zeros((1, n_map))
+    return (best_time(lambda: fm(t, Y, p)) / n_map, best_time(lambda: jm(t, Y, p), 3, 1) / n_map)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default=str(ROOT / "cases" / "thesis_rotor_gfb_nonlinear.yaml"))
+    ap.add_argument("--flat", action="store_true", help="the former flat graph's phases")
+    ap.add_argument("--dae", action="store_true", help="also the cold dae_function")
+    ap.add_argument("--no-eval", action="store_true", help="skip the evaluation times")
+    args = ap.parse_args(argv)
+
+    system = build_system(args.case)
+    print(f"{system.n_state} states ({2 * system.n} rotor + "
+          + " + ".join(f"{b.model.n_state} ({b.name})" for b in system.bearings
+                       if hasattr(b, "model")) + f"), CasADi {ca.__version__}")
+    clock = Clock()
+    print("phases (flat SX graph):" if args.flat else "phases (mapped film):")
+    if args.flat:
+        system.__dict__["mapped"] = None                 # the former construction
+        funs = flat_functions(system, clock)
+    else:
+        funs = mapped_functions(system, clock)
+    phases(system, funs, clock)
+    if args.flat:
+        total = sum(s for _, s in clock.rows)
+        print(f"sum of phases {total:.1f} s")
+        print(f"RESULT codegen_full_s={total:.1f}")
+        return
+
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["GFB_CASADI_CACHE"] = cache
+        cold = build_system(args.case)
+        t0 = time.perf_counter()
+        functions = cold.functions
+        total = time.perf_counter() - t0
+        print(f"cold system.functions (empty cache): {total:.1f} s")
+        t0 = time.perf_counter()
+        build_system(args.case).functions
+        print(f"warm system.functions (cache hit): {time.perf_counter() - t0:.2f} s")
+        if args.dae:
+            t0 = time.perf_counter()
+            cold.dae_function
+            print(f"cold system.dae_function: {time.perf_counter() - t0:.1f} s")
+        if not args.no_eval:
+            tf, tj = evaluation(cold, functions)
+            print(f"per evaluation: rhs {1e6 * tf:.1f} us, rhs + sparse Jacobian "
+                  f"{1e6 * tj:.1f} us (nnz {functions[f'{cold.name}_jac'].sparsity_out(1).nnz()})")
+    print(f"RESULT codegen_full_s={total:.1f}")
+
+
+if __name__ == "__main__":
+    main()
