@@ -5,10 +5,11 @@
 Builds the system of the case (default cases/thesis_rotor_gfb_nonlinear.yaml) with every
 foil bearing on the full 2-D film model and prints the seconds of each phase: the
 expression graph, the CasADi Functions (with the Jacobian), the C generation and the C
-compiler; then, with an empty cache (a fresh ``GFB_CASADI_CACHE``), the end-to-end time
-of ``system.functions`` (f, jac, forces: generated, compiled and loaded), and with
-``--dae`` that of ``system.dae_function`` (the CVODES oracle and its Jacobian). Then the
-time of one rhs and one rhs + sparse Jacobian evaluation (mapped over 200 points).
+compiler (of f, jac, forces); then, with an empty cache (a fresh ``GFB_CASADI_CACHE``),
+the end-to-end time of ``system.functions`` (generated, compiled and loaded; for
+full-film systems the library also holds the CVODES oracle and its Jacobian, so that
+``--dae``, ``system.dae_function`` after it, is a load). Then the time of one rhs and one
+rhs + sparse Jacobian evaluation (mapped over 200 points, outputs converted to numpy).
 ``--flat`` measures the phases of the former single flat SX graph instead (minutes).
 Timings are wall-clock on a possibly shared machine. Last line: ``RESULT codegen_full_s=..``.
 """
@@ -158,7 +159,7 @@ def main(argv=None):
         if args.dae:
             t0 = time.perf_counter()
             cold.dae_function
-            print(f"cold system.dae_function: {time.perf_counter() - t0:.1f} s")
+            print(f"system.dae_function after it: {time.perf_counter() - t0:.2f} s")
         if not args.no_eval:
             tf, tj = evaluation(cold, functions)
             print(f"per evaluation: rhs {1e6 * tf:.1f} us, rhs + sparse Jacobian "

@@ -318,6 +318,9 @@ class RotorBearingSystem:
         bearings built by :attr:`mapped` (the same values)."""
         nm = self.name
         if self.mapped is not None:
+            if self.compiled:
+                lib = self._mapped_library
+                return {k: lib[k] for k in (f"{nm}_f", f"{nm}_jac", f"{nm}_forces")}
             f, jac, fo = self.mapped.rhs_functions()
         else:
             t, y, p, rhs, forces = self.symbols
@@ -335,6 +338,8 @@ class RotorBearingSystem:
         integrators expect, compiled with its Jacobian (``jac_<name>_dae``, found by the
         loaded library) so that CVODES runs on generated C; VM when ``compiled=False``."""
         if self.mapped is not None:
+            if self.compiled:
+                return self._mapped_library[f"{self.name}_dae"]
             f, jac = self.mapped.dae_functions()
         else:
             t, y, p, rhs, _ = self.symbols
@@ -346,6 +351,14 @@ class RotorBearingSystem:
             return f
         jac = f.jacobian() if jac is None else jac
         return compile_functions([f, jac], f"{self.name}_dae")[f.name()]
+
+    @cached_property
+    def _mapped_library(self) -> dict[str, ca.Function]:
+        """Full-film systems: :attr:`functions` and :attr:`dae_function` (with its
+        Jacobian) in one library: they share the film and rotor functions, so a
+        transient analysis (equilibrium, then CVODES) compiles once."""
+        return compile_functions(self.mapped.rhs_functions() + self.mapped.dae_functions(),
+                                 self.name)
 
     def vm_functions(self) -> dict[str, ca.Function]:
         """The same functions in CasADi's virtual machine (for benchmarks)."""

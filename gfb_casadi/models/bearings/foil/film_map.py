@@ -6,9 +6,9 @@ Here the same equations are written for one circumferential column: the interior
 ``i`` (``i = 1..n_theta-1``) with its neighbours ``i-1``, ``i+1`` (the theta fluxes) and
 all axial nodes ``j = 0..n_z`` (the axial flux, the foil's axial mean). The column
 function and its dense local Jacobian (small SX) are mapped over the ``n_theta - 1``
-columns with ``Function.map(.., "serial")`` (a C loop), and the global sparse Jacobian is
-assembled from the local ones by a constant scatter matrix. Values and sparsity equal
-those of the flat graph (to rounding: only the order of the force sum differs).
+columns with ``Function.map(.., "serial")`` (a C loop), and the global sparse Jacobian's
+nonzeros are a constant selection (or 0/1 scatter-add) of the local ones. Values and sparsity equal those of the flat graph (to rounding:
+only the order of the force sum differs; tests/models/test_film_map.py).
 
 Global input vector ``v`` (n_var,) of one bearing, the variables the model depends on:
 ``[state (n_state), journal (4: x/c, y/c, d(x/c)/dtau, d(y/c)/dtau), omega_bar, cf_bar]``
@@ -19,11 +19,13 @@ Column stencil ``w`` (n_w,) of column ``c = i - 1``, gathered from ``v`` and con
 ``P`` (n_z+1, 3) pressures p/p0 at nodes ``i-1, i, i+1`` (column-major, ambient 1 at
 the clamped ends and at ``j = n_z``); foil (mean: 3 values q/c; local: (n_z+1, 3);
 rigid: none; ``q_end`` at the clamped ends, see transient.py); journal (4), omega_bar,
-cf_bar; with a base ``q_r`` (3) and its rate (3). Column data (not differentiated):
-``cos theta``, ``sin theta`` at the 3 nodes.
+cf_bar; with a base ``q_r`` (3) and its rate (3) and, for a flexible foil,
+``qr_edge`` (the foil's shape) ``q_r`` on the clamped nodes, 0 elsewhere (the flat model
+adds the base there only). Column data (not differentiated): ``cos theta``,
+``sin theta`` at the 3 nodes (d (6,)).
 Column outputs (n_out,): rates at ``j = 0..n_z-1`` (n_z), foil rates (mean 1, local n_z,
-rigid 0), then ``gauge cos theta_i`` and ``gauge sin theta_i`` with
-``gauge = int_0^1/2 clip(p - 1) dz`` (trapezoid), so that ``Fbar_x = -2 dtheta sum gauge cos``.
+rigid 0), then ``-2 dtheta gauge (cos theta_i, sin theta_i)`` with
+``gauge = int_0^1/2 clip(p - 1) dz`` (trapezoid), whose sum over the columns is Fbar.
 """
 from __future__ import annotations
 
@@ -65,7 +67,7 @@ class MappedFilm:
         self.tag = f"gfb_film_{tag}"
         self._column, self._n_w = self._column_functions()
         self._idx = self._gather_index()
-        self._rows, self._sp, self._scatter = self._jacobian_scatter()
+        self._rows, self._sp, self._select = self._jacobian_scatter()
         self.function, self.jacobian = self._mapped_functions()
 
     # ---- the column ------------------------------------------------------------------
@@ -215,8 +217,10 @@ class MappedFilm:
         return rows
 
     def _jacobian_scatter(self):
-        """Global rows of the rates, the Jacobian's sparsity (n_state + 2, n_var) and the
-        scatter matrix S (nnz, nnz_loc * n_cols): Jacobian nonzeros = S @ vec(local)."""
+        """Global rows (n_out, n_cols) of the outputs, the Jacobian's sparsity
+        (n_state + 2, n_var) and either the index (nnz,) of each Jacobian nonzero in
+        vec(local nonzeros (nnz_loc, n_cols)) or, when two local entries fall on one
+        global entry, the 0/1 scatter-add matrix (nnz, nnz_loc * n_cols)."""
         rows = self._output_rows()
         loc_r, loc_c = self.local_sparsity.get_triplet()
         loc_r, loc_c = np.asarray(loc_r), np.asarray(loc_c)
@@ -229,16 +233,19 @@ class MappedFilm:
         nrow = self.n_state + 2
         key, where = np.unique(C * nrow + R, return_inverse=True)     # CCS order
         sp = ca.Sparsity.triplet(nrow, self.n_var, (key % nrow).tolist(), (key // nrow).tolist())
-        if key.size == pos.size:                      # one local entry each: a selection
+        if key.size == pos.size:            # one local entry per global one: a selection
             select = np.empty(key.size, dtype=np.int64)
             select[where] = pos
             return rows, sp, select
-        S = ca.DM(scipy.sparse.csc_matrix((np.ones(pos.size), (where, pos)),
-                                          shape=(key.size, nloc * self.n_cols)))
-        return rows, sp, S
+        # with a foil base, qr and qr_edge both read the base at the clamped ends
+        S = scipy.sparse.csc_matrix((np.ones(pos.size), (where, pos)),
+                                    shape=(key.size, nloc * self.n_cols))
+        return rows, sp, ca.DM(S)
 
     # ---- mapped functions ---------------------------------------------------------------
     def _mapped_functions(self):
+        """(function, jacobian) MX Functions (see the class docstring): the stencils W
+        (n_w, n_cols) gathered from [inputs; 1, q_end, 0], the column functions mapped."""
         m, ns = self.m, self.n_state
         g, gj = self._column
         s, jn = ca.MX.sym("state", ns), ca.MX.sym("journal", 4)
@@ -258,10 +265,10 @@ class MappedFilm:
         fun = ca.Function(f"{self.tag}", ins, list(self._outputs(out)), names,
                           ["state_rate", "force"])
         out, jl = gj.map(f"{self.tag}_jac_map", "serial", self.n_cols, [], [])(W, D)
-        if isinstance(self._scatter, np.ndarray):
-            nz = ca.vec(jl)[self._scatter.tolist()]
+        if isinstance(self._select, np.ndarray):
+            nz = ca.vec(jl)[self._select.tolist()]
         else:
-            nz = ca.mtimes(self._scatter, ca.vec(jl))
+            nz = ca.mtimes(self._select, ca.vec(jl))
         jac = ca.Function(f"{self.tag}_jac", ins, [*self._outputs(out), ca.MX(self._sp, nz)],
                           names, ["state_rate", "force", "jacobian"])
         return fun, jac
