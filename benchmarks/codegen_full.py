@@ -9,7 +9,8 @@ compiler (of f, jac, forces); then, with an empty cache (a fresh ``GFB_CASADI_CA
 the end-to-end time of ``system.functions`` (generated, compiled and loaded; for
 full-film systems the library also holds the CVODES oracle and its Jacobian, so that
 ``--dae``, ``system.dae_function`` after it, is a load). Then the time of one rhs and one
-rhs + sparse Jacobian evaluation (mapped over 200 points, outputs converted to numpy).
+rhs + sparse Jacobian evaluation (mapped over 100 points, the outputs summed inside
+CasADi so that the figure is the generated code's).
 ``--flat`` measures the phases of the former single flat SX graph instead (minutes).
 Timings are wall-clock on a possibly shared machine. Last line: ``RESULT codegen_full_s=..``.
 """
@@ -85,16 +86,17 @@ def mapped_functions(system, clock):
         return mapped.rhs_functions()
 
 
-def phases(system, funs, clock):
-    """C generation and compilation of ``funs``, in a throwaway directory."""
+def phases(system, funs, clock, directory):
+    """C generation and compilation of ``funs`` into ``directory``; the loaded Functions."""
     with clock("C generation"):
         source = codegen.generate_c(funs, system.name)
     print(f"  C source: {len(source) / 1e6:.2f} MB, {source.count(chr(10))} lines")
-    with tempfile.TemporaryDirectory() as tmp:
-        with clock(f"C compiler ({' '.join(codegen.compiler() + list(codegen.CFLAGS))})"):
-            ok = codegen._compile(source, Path(tmp) / "lib.so", codegen.compiler())
+    lib = Path(directory) / "lib.so"
+    with clock(f"C compiler ({' '.join(codegen.compiler() + list(codegen.CFLAGS))})"):
+        ok = codegen._compile(source, lib, codegen.compiler())
     if not ok:
         raise SystemExit("compilation failed")
+    return {f.name(): ca.external(f.name(), str(lib)) for f in funs}
 
 
 def best_time(fun, repeat=5, number=3):
@@ -107,17 +109,35 @@ def best_time(fun, repeat=5, number=3):
     return best
 
 
-def evaluation(system, functions, n_map=200):
-    """(rhs s, rhs + Jacobian s) per point, mapped over ``n_map`` points."""
+def summed(fun, n_map):
+    """``fun(t, y, p)`` mapped over ``n_map`` points with every output summed inside
+    CasADi: the time is the generated code's, not the conversion of the outputs."""
+    t, y, p = (ca.MX.sym(fun.name_in(i), fun.sparsity_in(i)) for i in range(3))
+    outs = fun.call([t, y, p])
+    total = sum(ca.sum1(ca.sum2(o)) for o in outs)
+    return ca.Function("summed", [t, y, p], [total]).map("summed_map", "serial", n_map,
+                                                         [2], [0])
+
+
+def evaluation(system, functions, n_map=100):
+    """(rhs s, rhs + Jacobian s) per point, best of 25, at a perturbed rest state."""
     nm = system.name
+    rng = np.random.default_rng(0)
     y = system.rest_state()
-    y[:2 * system.n] += 1e-3 * np.random.default_rng(0).standard_normal(2 * system.n)
+    y[:2 * system.n] += 1e-3 * rng.standard_normal(2 * system.n)
+    y[2 * system.n:] += 1e-2 * rng.standard_normal(system.n_state - 2 * system.n)
     p = system.params(1000.0)
     Y = np.repeat(y[:, None], n_map, axis=1)
-    fm = functions[f"{nm}_f"].map(n_map, "serial")
-    jm = functions[f"{nm}_jac"].map(n_map, "serial")
     t = np.zeros((1, n_map))
-    return (best_time(lambda: fm(t, Y, p)) / n_map, best_time(lambda: jm(t, Y, p), 3, 1) / n_map)
+    fm, jm = summed(functions[f"{nm}_f"], n_map), summed(functions[f"{nm}_jac"], n_map)
+    return (best_time(lambda: fm(t, Y, p), 25) / n_map, best_time(lambda: jm(t, Y, p), 25) / n_map)
+
+
+def report_evaluation(system, functions):
+    tf, tj = evaluation(system, functions)
+    nnz = functions[f"{system.name}_jac"].sparsity_out(1).nnz()
+    print(f"per evaluation (outputs summed in CasADi): rhs {1e6 * tf:.1f} us, rhs + sparse "
+          f"Jacobian {1e6 * tj:.1f} us (nnz {nnz})")
 
 
 def main(argv=None):
@@ -139,12 +159,15 @@ def main(argv=None):
         funs = flat_functions(system, clock)
     else:
         funs = mapped_functions(system, clock)
-    phases(system, funs, clock)
-    if args.flat:
-        total = sum(s for _, s in clock.rows)
-        print(f"sum of phases {total:.1f} s")
-        print(f"RESULT codegen_full_s={total:.1f}")
-        return
+    with tempfile.TemporaryDirectory() as tmp:
+        loaded = phases(system, funs, clock, tmp)
+        if args.flat:
+            total = sum(s for _, s in clock.rows)
+            print(f"sum of phases {total:.1f} s")
+            if not args.no_eval:
+                report_evaluation(system, loaded)
+            print(f"RESULT codegen_full_s={total:.1f}")
+            return
 
     with tempfile.TemporaryDirectory() as cache:
         os.environ["GFB_CASADI_CACHE"] = cache
@@ -161,9 +184,7 @@ def main(argv=None):
             cold.dae_function
             print(f"system.dae_function after it: {time.perf_counter() - t0:.2f} s")
         if not args.no_eval:
-            tf, tj = evaluation(cold, functions)
-            print(f"per evaluation: rhs {1e6 * tf:.1f} us, rhs + sparse Jacobian "
-                  f"{1e6 * tj:.1f} us (nnz {functions[f'{cold.name}_jac'].sparsity_out(1).nnz()})")
+            report_evaluation(cold, functions)
     print(f"RESULT codegen_full_s={total:.1f}")
 
 
