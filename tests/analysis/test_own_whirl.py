@@ -194,3 +194,37 @@ def test_case_bearing_whirl_on_linear_bearings_equals_synchronous(tmp_path):
     with pytest.raises(CaseError, match="whirl_band.*only with bearing_whirl: modal"):
         parse_case(head + "analyses:\n  - {name: c, type: campbell, speed_range: [0, 10],"
                           " whirl_band: [1, 2]}\n")
+
+
+def test_excited_linear_model_unexcited_threshold_is_the_own_whirl_campbell_one(tmp_path):
+    """``stability_map`` with ``bearing_whirl: modal``: the excited linear model takes the
+    bearings at the critical mode's own whirl, so its unexcited threshold (a Hopf point
+    of the continuation, where that mode's sigma = 0 and the continuation term vanishes)
+    is the own-whirl Campbell threshold, to the tables' interpolation (measured 0.08 %
+    on the shipped case; here within 0.5 %), and far below the synchronous one."""
+    import h5py
+
+    from gfb_casadi.case import parse_case
+    from gfb_casadi.run import run_case
+    text = (ROOT / "cases" / "thesis_stability_fig431_own_whirl.yaml").read_text()
+    text = text.replace("mesh: {n_theta: 43, n_z: 23}", "mesh: {n_theta: 24, n_z: 8}")
+    head = text.split("\nanalyses:")[0]
+    case = parse_case(head + """
+analyses:
+  - {name: campbell, type: campbell, speed_range: [1500.0, 3500.0], n_speeds: 9, modes: 8,
+     bearing_whirl: modal}
+  - {name: map, type: stability_map, model: linear, bearing_whirl: modal,
+     speed_range: [1500.0, 3500.0], table_points: 9, excitation_frequencies: [450.0],
+     deltas: [0.2]}
+""")
+    assert case.bearings[0].mesh.n_theta == 24
+    report = run_case(case, tmp_path, quiet=True, plots=False)
+    assert report.success, [o.message for o in report.outcomes]
+    with h5py.File(report.path, "r") as f:
+        campbell_threshold = float(f["campbell/threshold_speed"][()])
+        map_threshold = float(f["map/unexcited_threshold_speed"][()])
+        nu = f["map/bearing_whirl_frequency"][()]
+    assert 1500.0 < campbell_threshold < 3500.0
+    assert abs(map_threshold / campbell_threshold - 1) < 5e-3, (map_threshold,
+                                                                 campbell_threshold)
+    assert np.all(nu < 1500.0)            # a subsynchronous whirl, not the speed
