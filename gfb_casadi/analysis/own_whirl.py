@@ -22,9 +22,10 @@ coefficients.py); its direction is in its shape.
 Per mode, from its eigenpair on the synchronous coefficients (``modal.eigen``): Newton's
 method on ``T(lambda) phi = 0``, ``v^H phi = 1`` (nonlinear inverse iteration, Ruhe 1973:
 ``u = T(lambda)^-1 T'(lambda) phi``, ``lambda <- lambda - v^H phi / v^H u``,
-``phi <- u / v^H u``, v the start's shape; after FREE_STEPS iterations the step is halved
-while it does not shrink, down to 1/64: the iteration can cycle between two points), with ``T'(lambda) = 2 lambda M + C + Omega G
-+ C_b + omega C_b' - i K_b'`` (the derivative of the continued impedance; the
+``phi <- u / v^H u``, v the start's shape; after FREE_STEPS iterations the step is
+halved while it does not shrink, down to 1/64: the iteration can cycle between two
+points), with ``T'(lambda) = 2 lambda M + C + Omega G + C_b + omega C_b' - i K_b'`` (the
+derivative of the continued impedance; the
 coefficients' own change with omega is left out of it, so that convergence is fast but
 not quadratic; the root is exact). It follows the start's eigenvector, so that close
 modes keep their identity. Converged when the step is below ``TOL |lambda|``. A whirl

@@ -12,11 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from gfb_casadi.case.checks import CaseError, join
-from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS, WHIRL_RULES
+from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS
 
 from . import key
 from .limits import (MAX_MODES, MAX_NODES, MAX_NTST, MAX_PHASES, MAX_REVOLUTIONS,
                      MAX_SPEEDS, MAX_STEPS, check_branches, check_time_points)
+from .whirl import WhirlKeys as _WhirlKeys
+from .whirl import whirl_rules as _whirl_rules
 
 
 def _either(given, path, a, b):
@@ -131,28 +133,6 @@ class _SystemKeys:
     foil_damping_frequency: float | None = key(
         "num", None, "rad/s", "fixed frequency nu of the foil loss factor's viscous "
         "equivalent `c_f = eta k_f / nu`", default_doc="synchronous (nu = Omega)", gt=0)
-
-
-@dataclass(frozen=True)
-class _WhirlKeys:
-    bearing_whirl: str = key("choice", "synchronous", doc="whirl frequency of the foil "
-                             "bearings' coefficients: `synchronous` (at the speed, the "
-                             "thesis's) or `modal` (each mode's K, C at its own damped "
-                             "frequency; linear bearings: the same either way)",
-                             choices=WHIRL_RULES)
-    whirl_band: tuple | None = key("range", None, "rad/s", "`bearing_whirl: modal`: "
-                                   "`[low, high]` (low > 0) of the whirl frequencies "
-                                   "tabulated; a mode outside it is an error",
-                                   default_doc="0.1x the lowest to 3x the highest "
-                                   "synchronous damped frequency at the ends", gt=0)
-    whirl_points: int = key("int", 40, "-", "`bearing_whirl: modal`: whirl frequencies "
-                            "tabulated (geometric spacing over whirl_band)", ge=4,
-                            le=MAX_SPEEDS)
-
-
-def _whirl_rules(v, given, path):
-    if v.get("bearing_whirl", "synchronous") != "modal":
-        _only(given, path, ("whirl_band", "whirl_points"), "bearing_whirl: modal")
 
 
 # ---------------------------------------------------------------- rotor analyses
