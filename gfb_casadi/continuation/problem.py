@@ -3,6 +3,8 @@
 Autonomous: ``f`` does not depend on ``t``; the period ``T`` is an unknown, fixed by the
 integral phase condition (thesis 2.5.10). Forced: ``f`` depends on ``t`` explicitly with
 known period ``T(p)`` (a number or a CasADi expression of ``p``); no phase condition.
+Quasi-periodically forced: ``f(theta1, theta2, y, p)`` depends on two phase symbols
+(``phases=(theta1, theta2)``, no ``t``), for invariant tori (``torus.solve_torus``).
 ``autonomise`` turns a forced problem into an autonomous one with the thesis's
 oscillator (2.5.2) as two extra states.
 """
@@ -49,13 +51,20 @@ class OdeProblem:
     param_names: n_p names; state_names: n names (default ``y[i]``); param_units: n_p
     unit strings (default "1"), written with the branches.
     compile: generate C and compile (cached) rather than use CasADi's virtual machine.
+    phases: (theta1, theta2) scalar symbols (rad) the rhs depends on instead of t: a
+    system forced at two frequencies, for ``solve_torus``; ``model`` then evaluates at
+    phases (M, 2) in place of times. Not for the periodic-orbit solvers.
     """
 
     def __init__(self, rhs, y, p, t=None, period=None, param_names=None,
-                 state_names=None, name="ode", compile=True, param_units=None):
+                 state_names=None, name="ode", compile=True, param_units=None,
+                 phases=None):
         self.y, self.p = y, p
         self.rhs = rhs if isinstance(rhs, ca.MX) else ca.SX(rhs)
         self.n, self.n_p = int(y.numel()), int(p.numel())
+        if phases is not None and (t is not None or period is not None):
+            raise ValueError("a problem forced through phases has no t or period")
+        self.phases = tuple(phases) if phases is not None else None
         self.forced = t is not None
         if self.forced and period is None:
             raise ValueError("a forced problem (t given) needs its period")
@@ -121,6 +130,10 @@ class OdeProblem:
 
     # ----------------------------------------------------------------- functions
     def _functions(self, n_nodes: int) -> list[ca.Function]:
+        if self.phases is not None:         # "t" input: the phases (2,); no df/dt
+            return codegen.ode_functions(ca.vertcat(*self.phases), self.y, self.p,
+                                         self.rhs, n_nodes, prefix=self.name,
+                                         forced=False)
         return codegen.ode_functions(self.t, self.y, self.p, self.rhs, n_nodes,
                                      prefix=self.name, forced=True)
 
@@ -129,7 +142,8 @@ class OdeProblem:
 
         Returns {"jac": evaluator -> [f (M*n), dfdy nz (M*nnz), dfdp nz, dfdt nz],
         "f": evaluator -> [f (M*n)], "sp_y": df/dy sparsity of one point,
-        "sp_p", "sp_t"}.
+        "sp_p", "sp_t"}. With ``phases`` the evaluators take phases (M, 2) rad in
+        place of t, "jac" has no dfdt and "sp_t" is None.
         """
         if n_nodes not in self._models:
             funs = self._functions(n_nodes)
@@ -140,7 +154,7 @@ class OdeProblem:
             self._models[n_nodes] = {
                 "jac": _Evaluator(jac_map), "f": _Evaluator(f_map),
                 "sp_y": jac.sparsity_out(1), "sp_p": jac.sparsity_out(2),
-                "sp_t": jac.sparsity_out(3)}
+                "sp_t": jac.sparsity_out(3) if jac.n_out() > 3 else None}
         return self._models[n_nodes]
 
     def evaluate(self, t, y, p):
