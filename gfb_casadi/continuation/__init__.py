@@ -14,6 +14,8 @@ It imports nothing from the rotor models, the case files or the CLI.
     period_doubling_guess(problem, orbit, free, amplitude)   # switch at a PD point
     read_branch(path or Group), orbit_from_branch(problem, branch, index)
     autonomise(forced_problem)                      # thesis oscillator (2.5.2)
+    solve_torus(problem, params, frequencies=(w1, w2), harmonics=(h1, h2))  # 2-tori
+    continue_torus(problem, torus, free, ds, max_steps, bounds, path)
 """
 from .arclength import continue_periodic, resume_periodic
 from .branch import Branch, PeriodicOrbit, SpecialPoint, read_branch
@@ -22,9 +24,13 @@ from .equilibrium import EquilibriumBranch, continue_equilibrium
 from .problem import OdeProblem, autonomise
 from .settings import ContinuationSettings
 from .switching import orbit_from_branch, period_doubling_guess
+from .torus import TorusSolution, TorusStability, phase_locked_problem, solve_torus
+from .torus_branch import TorusBranch, continue_torus, read_torus_branch
 
 __all__ = ["OdeProblem", "autonomise", "PeriodicGuess", "solve_periodic",
            "continue_periodic", "resume_periodic", "ContinuationSettings",
            "continue_equilibrium",
            "EquilibriumBranch", "Branch", "PeriodicOrbit", "SpecialPoint", "read_branch",
-           "orbit_from_branch", "period_doubling_guess"]
+           "orbit_from_branch", "period_doubling_guess",
+           "solve_torus", "TorusSolution", "TorusStability", "phase_locked_problem",
+           "continue_torus", "TorusBranch", "read_torus_branch"]
