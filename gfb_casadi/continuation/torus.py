@@ -53,6 +53,7 @@ be located by secant) and needs one period only; the QR average is the test's ch
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg as sla
@@ -217,8 +218,8 @@ class TorusSystem:
         const = np.ptp(flat, axis=0) == 0 if flat.shape[0] else np.zeros(0, bool)
         J = -self._fourier_jacobian(jy[..., ~const])      # (n_real, n_real, n_var)
         var = np.flatnonzero(~const)
-        i, j = np.arange(b.n_real), np.arange(b.n_real)
-        I, Jm = np.meshgrid(i, j, indexing="ij")
+        i = np.arange(b.n_real)
+        I, Jm = np.meshgrid(i, i, indexing="ij")
         rows = [(I[..., None] * n + self.rows[var]).ravel()]
         cols = [(Jm[..., None] * n + self.cols[var]).ravel()]
         vals = [J.ravel()]
@@ -303,14 +304,17 @@ class TorusSolution:
     frequency_spec: tuple = ()
     x: np.ndarray | None = field(default=None, repr=False)
 
-    @property
+    @cached_property
     def basis(self) -> Harmonics:
         return Harmonics(self.harmonics, self.grid)
 
+    @cached_property
+    def _half(self) -> np.ndarray:
+        return self.basis.complex(self.x)
+
     def evaluate(self, theta1, theta2) -> np.ndarray:
         """u at phases (rad) theta1, theta2 (broadcast to shape S): (*S, n)."""
-        b = self.basis
-        return b.evaluate(b.complex(self.x), theta1, theta2)
+        return self.basis.evaluate(self._half, theta1, theta2)
 
     def at_time(self, t) -> np.ndarray:
         """u(w1 t, w2 t) for times t (S) s: (*S, n)."""
@@ -381,8 +385,8 @@ def solve_torus(problem, params, frequencies, harmonics=(5, 5), guess=None, grid
     params: {name: value} or (n_p,); frequencies: (w1, w2) rad/s, each a number or a
     parameter name; harmonics: (h1, h2); grid: (N1, N2) phase grid (default 4 h + 1);
     guess: None (zero), a TorusSolution, real coefficients or a callable
-    u(theta1, theta2) -> (..., n); stability: compute ``TorusStability`` (section_points
-    theta1 points, default the odd number >= 2 N1 / 3... see torus_stability).
+    u(theta1, theta2) -> (..., n); tol: Newton step test (relative); stability: compute
+    ``TorusStability`` (``section_points`` theta1 points, see ``torus_stability``).
     Returns a TorusSolution; success False (never an exception) when Newton fails.
     """
     p = problem.param_vector(params)
@@ -446,8 +450,11 @@ def shift_matrix(Ns: int, rho: float) -> np.ndarray:
 def torus_stability(problem, torus: TorusSolution, section_points=None) -> TorusStability:
     """Spectrum of the linearised stroboscopic map on the invariant circle theta2 = 0.
 
-    section_points: Ns theta1 points (odd; default the odd number >= 3 (2 h1 + 1)... at
-    least 9). See the module docstring for the operator and the resolved eigenvalues.
+    section_points: Ns theta1 points (made odd; default max(9, 3 (2 h1 + 1)), so that
+    the eigenvectors of the 2 h1 + 1 harmonics of the torus times the circle modes are
+    resolved). See the module docstring for the operator and the resolved eigenvalues.
+    The n exponents are the medians of the resolved log-moduli / T2 in n equal groups
+    (each Lyapunov circle holds as many eigenvalues).
     """
     h1 = torus.harmonics[0]
     Ns = section_points or max(9, 3 * (2 * h1 + 1))

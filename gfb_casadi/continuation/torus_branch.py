@@ -207,9 +207,10 @@ class _TorusContinuation:
                     return z, it
         return None
 
-    def torus(self, z, iterations) -> TorusSolution:
+    def torus(self, z, iterations, stability=True) -> TorusSolution:
         x, p = self.split(z)
-        return _solution(self.system, x, p, iterations, "", True, self.section_points)
+        return _solution(self.system, x, p, iterations, "", stability,
+                         self.section_points)
 
 
 def _point(torus: TorusSolution, free, t, ds, s) -> dict:
@@ -331,9 +332,10 @@ def continue_torus(problem, torus: TorusSolution, free, ds=0.01, max_steps=50,
     return branch
 
 
-# test functions: zero at the special point; (torus, tangent) -> float
-_TESTS = {"stability": lambda tor, t: tor.stability.leading_exponent,
-          "fold": lambda tor, t: t[-1]}
+# test functions: zero at the special point; (torus, tangent) -> float, and whether
+# they need the torus's stability
+_TESTS = {"stability": (lambda tor, t: tor.stability.leading_exponent, True),
+          "fold": (lambda tor, t: t[-1], False)}
 
 
 def _locate_all(cont, a, step, b, record, special, locate=True):
@@ -342,7 +344,7 @@ def _locate_all(cont, a, step, b, record, special, locate=True):
     kinds detected but not located (or all detected, without ``locate``)."""
     z_a, t_a, tor_a = a
     found, missed = [], []
-    for name, test in _TESTS.items():
+    for name, (test, needs_stability) in _TESTS.items():
         phi_a, phi_b = test(tor_a, t_a), test(*b)
         if phi_a * phi_b >= 0:
             continue
@@ -352,19 +354,25 @@ def _locate_all(cont, a, step, b, record, special, locate=True):
             missed.append(kind)
             continue
 
-        def value_at(s, test=test):
+        def value_at(s, test=test, needs=needs_stability):
             out = cont.correct(z_a, t_a, s)
-            tor = cont.torus(*out) if out is not None else None
-            if tor is None or tor.stability is None:
+            tor = cont.torus(*out, stability=needs) if out is not None else None
+            if tor is None or (needs and tor.stability is None):
                 return np.nan, None
             tt = cont.tangent(out[0], t_a)
-            return test(tor, tt), (tor, tt)
+            return test(tor, tt), (out, tor, tt)
 
         best = secant_locate(value_at, step, phi_a, phi_b, tol=1e-12)
         if best is None:
             missed.append(kind)
+            continue
+        s, (out, tor, tt) = best
+        if tor.stability is None:
+            tor = cont.torus(*out)
+        if tor.stability is None:
+            missed.append(kind)
         else:
-            found.append((best[0], kind, best[1]))
+            found.append((s, kind, (tor, tt)))
     for s, kind, (tor, tt) in sorted(found, key=lambda f: f[0]):
         special(kind, record(tor, tt, s, advance=False), tor)
     return missed
