@@ -25,15 +25,18 @@ Why harmonic balance rather than 2-D collocation on the torus: the responses sou
 Fourier series converges geometrically (measured below), with a handful of harmonics
 per direction; the unknowns are the spectrum the analysis reports, the derivative
 operator is diagonal, and stability needs the torus at any phase (evaluate is exact).
-Collocation would need a 2-D mesh and a phase-lag treatment for the same accuracy.
+Collocation on the torus converges only algebraically (its degree) in the mesh size and
+has n N1 N2 m1 m2 unknowns with a less regular Jacobian.
 
 Grid and aliasing: the default N_i = 4 h_i + 1 (at least 2 h_i + 1 is needed to
 represent the harmonics at all). A cubic nonlinearity of a series with h harmonics has
 3h harmonics; the product aliases onto the kept ones unless N > (3 + 1) h, so
 4 h + 1 makes the cubic (Duffing) balance alias-free, and other smooth nonlinearities
 have aliasing errors that decay like their spectra. Measured on the Duffing test
-(tests/engine/test_torus.py): the torus against long time integration 2e-12 with
-h = (12, 12); grid 4h+1 vs 6h+1 differ by 1e-15; 2h+1 by 1e-5.
+(tests/engine/test_torus.py, docs/numerics.md): against long time integration 1.0e-8
+at h = (10, 10) (882 unknowns, 0.3 s), 1.6e-10 at h = 12, a factor 40 per two
+harmonics; the solution is the same (1e-13) on any grid >= 4h + 1, and the 2h + 1 grid
+adds about half the truncation error (1.6e-8 against 1.0e-8 at h = 10).
 
 Stability: the torus is the invariant circle ``gamma(theta1) = u(theta1, 0)`` of the
 stroboscopic map at the period T2 = 2 pi / w2, which rotates theta1 by

@@ -133,11 +133,12 @@ def test_commensurate_orbit_and_multipliers(duffing):
     locked = phase_locked_problem(duffing, w, T, name="torus_duffing_locked")
     tau = np.linspace(0, 1, 60, endpoint=False)
     orbit = solve_periodic(locked, torus.at_time(tau * T), DUFFING, tau=tau, ntst=80,
-                           ncol=5)
+                           ncol=6)
     assert orbit.success, orbit.message
+    # measured 2.3e-10 (ncol 5: 4.6e-9, the collocation's error; h = 14 changes nothing)
     np.testing.assert_allclose(orbit.state, torus.at_time(orbit.tau * T), rtol=0, atol=1e-8)
     floquet = np.sort(np.log(np.abs(orbit.multipliers)) / T)[::-1]
-    np.testing.assert_allclose(torus.stability.exponents, floquet, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(torus.stability.exponents, floquet, rtol=0, atol=1e-7)  # 3e-13
 
 
 def benettin(P, torus, theta0=0.3, periods=1600, warmup=200):
