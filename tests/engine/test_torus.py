@@ -169,6 +169,12 @@ def benettin(P, torus, theta0=0.3, periods=1600, warmup=200):
     return np.sort(logs / ((periods - warmup) * T2))[::-1]
 
 
+def test_failure_is_reported(duffing):
+    torus = solve_torus(duffing, DUFFING, W, harmonics=(4, 4), max_iter=1)
+    assert not torus.success and "no convergence" in torus.message
+    assert torus.stability is None
+
+
 def test_duffing_exponents_liouville(duffing):
     torus = solve_torus(duffing, DUFFING, W, harmonics=(8, 8))
     st = torus.stability
