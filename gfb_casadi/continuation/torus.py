@@ -140,7 +140,7 @@ class Harmonics:
         e = np.exp(1j * phase)                    # (*S, n_half)
         return 2.0 * (e @ c).real - c[0].real
 
-    def resample(self, c: np.ndarray, other: "Harmonics") -> np.ndarray:
+    def resample(self, c: np.ndarray, other: Harmonics) -> np.ndarray:
         """Coefficients c (other.n_half, n) of basis ``other`` on this basis (zeros added,
         harmonics beyond this truncation dropped)."""
         out = np.zeros((self.n_half,) + c.shape[1:], complex)
@@ -492,6 +492,7 @@ def phase_locked_problem(problem, frequencies, period, name=None):
     for w1/w2 = p/q, period 2 pi q / w2 (then the torus holds periodic orbits of it).
     frequencies: (w1, w2) numbers (rad/s)."""
     import casadi as ca
+
     from .problem import OdeProblem
     sym = type(problem.rhs)
     t = sym.sym("t")

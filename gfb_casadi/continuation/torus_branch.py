@@ -207,10 +207,14 @@ class _TorusContinuation:
                     return z, it
         return None
 
-    def torus(self, z, iterations, stability=True) -> TorusSolution:
+    def torus(self, z, iterations, stability=True) -> TorusSolution | None:
+        """The TorusSolution at converged z, or None if its stability failed."""
         x, p = self.split(z)
-        return _solution(self.system, x, p, iterations, "", stability,
-                         self.section_points)
+        try:
+            return _solution(self.system, x, p, iterations, "", stability,
+                             self.section_points)
+        except (RuntimeError,) + tuple(LINALG_ERRORS):
+            return None
 
 
 def _point(torus: TorusSolution, free, t, ds, s) -> dict:
@@ -233,7 +237,7 @@ def continue_torus(problem, torus: TorusSolution, free, ds=0.01, max_steps=50,
     ds: first step (its sign sets the direction of the free parameter); max_steps: the
     most points after the first; bounds: {name: (lo, hi)}; path: HDF5 file path or
     h5py Group (the analysis group) to append every point to; ds_max default 10 |ds|;
-    locate: locate sign changes of the leading exponent by secant; progress:
+    locate: locate sign changes of the leading exponent and of dp/ds by secant; progress:
     callable(str). The torus's harmonics, grid and frequency spec are kept (a frequency
     given as a parameter name follows that parameter). Returns a TorusBranch whose
     ``stop_reason`` says why it ended.
@@ -296,9 +300,12 @@ def continue_torus(problem, torus: TorusSolution, free, ds=0.01, max_steps=50,
         return all(lo <= p[problem.param_index(k)] <= hi for k, (lo, hi) in bounds.items())
 
     record(torus, t, 0.0)
-    step, reason, done = abs(ds), "max_steps reached", 0
+    step, reason, done = abs(ds), "stopped by an exception", 0
     try:
-        while done < max_steps:
+        while True:
+            if done >= max_steps:
+                reason = "max_steps reached"
+                break
             out = cont.correct(z, t, step)
             tor = cont.torus(*out) if out is not None else None
             if tor is None or tor.stability is None:
@@ -369,7 +376,7 @@ def _locate_all(cont, a, step, b, record, special, locate=True):
         s, (out, tor, tt) = best
         if tor.stability is None:
             tor = cont.torus(*out)
-        if tor.stability is None:
+        if tor is None or tor.stability is None:
             missed.append(kind)
         else:
             found.append((s, kind, (tor, tt)))

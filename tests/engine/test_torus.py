@@ -23,8 +23,14 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from gfb_casadi.continuation import (OdeProblem, continue_torus, phase_locked_problem,
-                                     read_torus_branch, solve_periodic, solve_torus)
+from gfb_casadi.continuation import (
+    OdeProblem,
+    continue_torus,
+    phase_locked_problem,
+    read_torus_branch,
+    solve_periodic,
+    solve_torus,
+)
 
 W = (1.0, np.sqrt(2.0))
 DUFFING = {"c": 0.3, "k": 2.5, "a": 1.0, "F1": 0.6, "F2": 0.4, "w1": 1.0}
