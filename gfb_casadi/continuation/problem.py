@@ -131,9 +131,10 @@ class OdeProblem:
     # ----------------------------------------------------------------- functions
     def _functions(self, n_nodes: int) -> list[ca.Function]:
         if self.phases is not None:         # "t" input: the phases (2,); no df/dt
-            return codegen.ode_functions(ca.vertcat(*self.phases), self.y, self.p,
-                                         self.rhs, n_nodes, prefix=self.name,
-                                         forced=False)
+            theta = type(self.rhs).sym("theta", 2)      # MX inputs must be one symbol
+            rhs = ca.substitute([self.rhs], list(self.phases), [theta[0], theta[1]])[0]
+            return codegen.ode_functions(theta, self.y, self.p, rhs, n_nodes,
+                                         prefix=self.name, forced=False)
         return codegen.ode_functions(self.t, self.y, self.p, self.rhs, n_nodes,
                                      prefix=self.name, forced=True)
 

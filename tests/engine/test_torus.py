@@ -36,9 +36,9 @@ W = (1.0, np.sqrt(2.0))
 DUFFING = {"c": 0.3, "k": 2.5, "a": 1.0, "F1": 0.6, "F2": 0.4, "w1": 1.0}
 
 
-def duffing_problem(name="torus_duffing"):
-    th1, th2 = ca.SX.sym("theta1"), ca.SX.sym("theta2")
-    y, p = ca.SX.sym("y", 2), ca.SX.sym("p", 6)
+def duffing_problem(name="torus_duffing", sym=ca.SX):
+    th1, th2 = sym.sym("theta1"), sym.sym("theta2")
+    y, p = sym.sym("y", 2), sym.sym("p", 6)
     c, k, a, F1, F2 = (p[i] for i in range(5))
     rhs = ca.vertcat(y[1], -c * y[1] - k * y[0] - a * y[0] ** 3
                      + F1 * ca.cos(th1) + F2 * ca.cos(th2))
@@ -173,6 +173,14 @@ def benettin(P, torus, theta0=0.3, periods=1600, warmup=200):
         if j >= warmup:
             logs += np.log(np.abs(np.diag(R)))
     return np.sort(logs / ((periods - warmup) * T2))[::-1]
+
+
+def test_mx_problem(duffing):
+    """An MX rhs (a rotor model's) gives the same torus as the SX one."""
+    mx = duffing_problem("torus_duffing_mx", ca.MX)
+    a = solve_torus(duffing, DUFFING, W, harmonics=(4, 4), stability=False)
+    b = solve_torus(mx, DUFFING, W, harmonics=(4, 4), stability=False)
+    np.testing.assert_allclose(a.coefficients, b.coefficients, rtol=0, atol=1e-13)
 
 
 def test_failure_is_reported(duffing):
