@@ -59,12 +59,11 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
-from scipy.integrate import solve_ivp
 from scipy.sparse.linalg import splu
 
 from .problem import scatter_dense
+from .torus_stability import TorusStability, torus_stability
 
 TWO_PI = 2.0 * np.pi
 
@@ -264,26 +263,6 @@ class TorusSystem:
 
 # --------------------------------------------------------------------------- results
 @dataclass
-class TorusStability:
-    """Stability of a torus from the linearised stroboscopic map (period 2 pi / w2).
-
-    multipliers: (Ns n,) complex eigenvalues of the discretised map L, sorted by
-    modulus, descending; resolved: (Ns n,) bool, eigenvector resolved on the theta1
-    grid; exponents: (n,) Lyapunov exponents estimated from the resolved moduli, 1/s,
-    descending; leading_exponent: 1/s (log of the largest resolved modulus / T2);
-    max_multiplier_modulus: exp(leading_exponent T2); stable: leading exponent < 0.
-    """
-    multipliers: np.ndarray
-    resolved: np.ndarray
-    exponents: np.ndarray
-    leading_exponent: float
-    max_multiplier_modulus: float
-    stable: bool
-    section_points: int
-    method: str = "stroboscopic map on theta2 = 0, Fourier in theta1"
-
-
-@dataclass
 class TorusSolution:
     """An invariant torus ``y = u(theta1, theta2)``.
 
@@ -415,75 +394,6 @@ def _solution(system, x, p, iterations, message, stability=True, section_points=
     if stability and torus.success:
         torus.stability = torus_stability(system.problem, torus, section_points)
     return torus
-
-
-# --------------------------------------------------------------------------- stability
-def section_fundamental(problem, torus: TorusSolution, theta1, rtol=1e-11, atol=1e-13):
-    """Phi (Ns, n, n): fundamental matrices of z' = df/dy z along the torus over one
-    period 2 pi / w2, from the phases (theta1 (Ns,), 0). solve_ivp DOP853, all points
-    in one system."""
-    w1, w2 = torus.frequencies
-    n, Ns = problem.n, len(theta1)
-    model = problem.model(Ns)
-    p = problem.param_vector(torus.params)
-    theta1 = np.asarray(theta1, float)
-
-    def rhs(t, z):
-        th = np.column_stack([theta1 + w1 * t, np.full(Ns, w2 * t)])
-        y = torus.evaluate(th[:, 0], th[:, 1])
-        jy = model["jac"](th, y, p)[1]
-        J = scatter_dense(jy, model["sp_y"], Ns)
-        return (J @ z.reshape(Ns, n, n)).ravel()
-
-    z0 = np.broadcast_to(np.eye(n), (Ns, n, n)).ravel()
-    sol = solve_ivp(rhs, (0.0, TWO_PI / w2), z0, method="DOP853", rtol=rtol, atol=atol)
-    if not sol.success:
-        raise RuntimeError(f"variational equation: {sol.message}")
-    return sol.y[:, -1].reshape(Ns, n, n)
-
-
-def shift_matrix(Ns: int, rho: float) -> np.ndarray:
-    """(Ns, Ns) real: grid values of v -> grid values of v(theta - rho), trigonometric
-    interpolation on Ns (odd) equispaced points of [0, 2 pi)."""
-    m = np.fft.fftfreq(Ns, 1.0 / Ns)                    # symmetric modes (Ns odd)
-    F = np.fft.fft(np.eye(Ns), axis=0)
-    return np.fft.ifft(np.exp(-1j * m * rho)[:, None] * F, axis=0).real
-
-
-def torus_stability(problem, torus: TorusSolution, section_points=None) -> TorusStability:
-    """Spectrum of the linearised stroboscopic map on the invariant circle theta2 = 0.
-
-    section_points: Ns theta1 points (made odd; default max(9, 3 (2 h1 + 1)), so that
-    the eigenvectors of the 2 h1 + 1 harmonics of the torus times the circle modes are
-    resolved). See the module docstring for the operator and the resolved eigenvalues.
-    The n exponents are the medians of the resolved log-moduli / T2 in n equal groups
-    (each Lyapunov circle holds as many eigenvalues).
-    """
-    h1 = torus.harmonics[0]
-    Ns = section_points or max(9, 3 * (2 * h1 + 1))
-    Ns += 1 - Ns % 2                                    # odd: symmetric modes
-    n = problem.n
-    w1, w2 = torus.frequencies
-    T2 = TWO_PI / w2
-    theta1 = TWO_PI * np.arange(Ns) / Ns
-    Phi = section_fundamental(problem, torus, theta1)
-    S = shift_matrix(Ns, w1 * T2)
-    L = (np.kron(S, np.eye(n)) @ sla.block_diag(*Phi))
-    mu, V = sla.eig(L)
-    # resolved: eigenvector energy in the lowest two thirds of the theta1 modes
-    modes = np.abs(np.fft.fftfreq(Ns, 1.0 / Ns))
-    energy = np.abs(np.fft.fft(V.reshape(Ns, n, -1), axis=0)) ** 2   # (Ns, n, Ns n)
-    low = energy[modes <= Ns / 3].sum(axis=(0, 1)) / energy.sum(axis=(0, 1))
-    resolved = low > 0.99
-    order = np.argsort(-np.abs(mu), kind="stable")
-    mu, resolved = mu[order], resolved[order]
-    good = np.abs(mu[resolved]) if resolved.any() else np.abs(mu)
-    logs = np.log(np.maximum(good, 1e-300)) / T2
-    leading = float(logs.max())
-    # n exponents: the resolved log-moduli in n equal groups (each circle has as many)
-    exponents = np.array([np.median(g) for g in np.array_split(np.sort(logs)[::-1], n)])
-    return TorusStability(mu, resolved, exponents, leading, float(np.exp(leading * T2)),
-                          bool(leading < 0), Ns)
 
 
 # --------------------------------------------------------------------------- helpers
