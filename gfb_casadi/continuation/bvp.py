@@ -21,6 +21,7 @@ from .branch import PeriodicOrbit
 from .collocation import Collocation
 from .newton import (LINALG_ERRORS, SPLU_OPTS, BorderedSolver, CondensedLU, NewtonResult,
                      SparseLU, chord, newton)
+from .partitioned import PartitionBreakdown, PartitionedCondensedLU, find_partition
 
 
 @dataclass
@@ -38,7 +39,7 @@ class Factorization:
 
     def gammas(self, coll) -> np.ndarray:
         """Floquet transfer matrices (N, n, n) at z."""
-        if isinstance(self.fac, CondensedLU):
+        if not isinstance(self.fac, SparseLU):
             return self.fac.gammas
         return floquet.transfer_matrices_sparse(coll, self.lin)
 
@@ -135,9 +136,12 @@ class PeriodicBVP:
 
     def factor(self, z) -> "Factorization":
         """Linearise at z and factor the collocation block (solver chosen by
-        ``self.linear_solver``: "condensed", "splu" or "auto", see ``_auto_solver``)."""
+        ``self.linear_solver``: "condensed", "partitioned", "splu" or "auto", see
+        ``_auto_solver`` and ``_factor_block``)."""
         Y, T, p = self.unpack(z)
         kind = self.linear_solver
+        if kind == "partitioned":
+            kind = "condensed"
         if kind == "auto":
             kind = self._auto_solver(Y, T, p)
         lin = self.coll.linearize(Y, T, p, assemble=(kind == "splu"))
@@ -153,11 +157,37 @@ class PeriodicBVP:
         return Factorization(z.copy(), lin, fac, B, X)
 
     def _factor_block(self, kind, lin):
+        """The factorisation of the collocation block: SuperLU ("splu"), or the condensed
+        LU, partitioned (``partitioned.PartitionedCondensedLU``) when the states split into
+        weakly coupled groups (``self.partition()``) under "auto" or "partitioned", and
+        dense otherwise or when a component block breaks down."""
         if kind == "splu":
             return SparseLU(lin["J"])
         coll = self.coll
+
+        def matvec(x):
+            return coll.jacobian_vector(lin, x)
+        part = self.partition() if self.linear_solver in ("auto", "partitioned") else None
+        if part is not None:
+            try:
+                return PartitionedCondensedLU(coll.dense_jacobians(lin), lin["period"],
+                                              coll.basis.L, coll.basis.D, coll.h,
+                                              coll.idx, part, matvec)
+            except PartitionBreakdown:
+                pass
         return CondensedLU(coll.condensation_blocks(lin), coll.idx, self.problem.n,
-                           matvec=lambda x: coll.jacobian_vector(lin, x), transposed=True)
+                           matvec=matvec, transposed=True)
+
+    def partition(self):
+        """The ``partitioned.StatePartition`` of the problem's df/dy pattern for this
+        ncol, or None when the dense condensation is as cheap (computed once per problem
+        and ncol, from the pattern alone)."""
+        cache = self.problem.__dict__.setdefault("_state_partition", {})
+        m = self.coll.m
+        if m not in cache:
+            cache[m] = find_partition(self.coll.S_rows, self.coll.S_cols,
+                                      self.problem.n, m)
+        return cache[m]
 
     def _auto_solver(self, Y, T, p) -> str:
         """"splu" when the sparse LU factors of the collocation Jacobian's pattern hold

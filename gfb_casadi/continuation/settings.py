@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, fields
 
-LINEAR_SOLVERS = ("auto", "condensed", "splu")
+LINEAR_SOLVERS = ("auto", "condensed", "partitioned", "splu")
 
 
 @dataclass(frozen=True)
@@ -21,7 +21,8 @@ class ContinuationSettings:
     max_period: stop when the orbit's period exceeds it (s; 0: never);
     locate: locate special points (folds, period doublings, Neimark-Sacker and branch
         points) by secant in arclength;
-    linear_solver: "auto", "condensed" or "splu" (see ``bvp.PeriodicBVP``);
+    linear_solver: "auto", "condensed", "partitioned" or "splu" (see
+        ``bvp.PeriodicBVP.factor``);
     stop_on_loss: end the branch at its first unstable point after a stable one (once
         the loss is located);
     chord: correct with chord iterations on the previous point's factorisation first

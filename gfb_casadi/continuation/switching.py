@@ -11,7 +11,7 @@ import numpy as np
 
 from . import floquet
 from .bvp import PeriodicBVP, PeriodicGuess
-from .newton import CondensedLU
+from .newton import SparseLU
 
 
 def floquet_eigenfunction(problem, orbit, target: complex):
@@ -19,7 +19,7 @@ def floquet_eigenfunction(problem, orbit, target: complex):
     bvp = PeriodicBVP(problem, problem.param_vector(orbit.params), orbit.ntst, orbit.ncol,
                       orbit.scheme, orbit.mesh)
     F = bvp.factor(orbit.z[:bvp.nY + bvp.n_extra])
-    if isinstance(F.fac, CondensedLU):
+    if not isinstance(F.fac, SparseLU):
         full = floquet.transfer_matrices(bvp.coll.dense_blocks(F.lin), problem.n, full=True)
     else:
         full = floquet.transfer_matrices_sparse(bvp.coll, F.lin, full=True)
