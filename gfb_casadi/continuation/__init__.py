@@ -9,6 +9,7 @@ It imports nothing from the rotor models, the case files or the CLI.
     continue_periodic(problem, orbit, free, ds, max_steps, bounds, path=file or Group,
                       **ContinuationSettings fields)
     resume_periodic(problem, path)                  # continue a stored branch
+    continue_to(problem, orbit, param, target)      # an orbit carried to param = target
     continue_equilibrium(problem, y0, params, free, ds, max_steps, bounds)
     eq.hopf_orbit_guess(k, amplitude)               # switch at a Hopf point
     period_doubling_guess(problem, orbit, free, amplitude)   # switch at a PD point
@@ -19,12 +20,13 @@ from .arclength import continue_periodic, resume_periodic
 from .branch import Branch, PeriodicOrbit, SpecialPoint, read_branch
 from .bvp import PeriodicGuess, solve_periodic
 from .equilibrium import EquilibriumBranch, continue_equilibrium
+from .homotopy import continue_to
 from .problem import OdeProblem, autonomise
 from .settings import ContinuationSettings
 from .switching import orbit_from_branch, period_doubling_guess
 
 __all__ = ["OdeProblem", "autonomise", "PeriodicGuess", "solve_periodic",
-           "continue_periodic", "resume_periodic", "ContinuationSettings",
+           "continue_periodic", "resume_periodic", "ContinuationSettings", "continue_to",
            "continue_equilibrium",
            "EquilibriumBranch", "Branch", "PeriodicOrbit", "SpecialPoint", "read_branch",
            "orbit_from_branch", "period_doubling_guess"]

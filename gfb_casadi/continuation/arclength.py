@@ -1,7 +1,9 @@
 """Pseudo-arclength continuation of periodic orbits (thesis 2.5.11-2.5.14).
 
-Tangent predictor; corrector: chord iterations with the factorisation made at the last
-point (which also gives its multipliers and tangent), Newton if they do not contract;
+Tangent predictor; corrector: chord iterations
+with the factorisation made at the last point (which also gives its multipliers and
+tangent), the Jacobian factored again where they stop contracting (up to twice), Newton
+from the predictor if that fails too;
 adaptive step (grow by 1.5 after at most 5 corrector iterations, halve on failure, stop
 below ``ds_min`` with the reason recorded), special points located by secant in
 arclength, optional mesh adaptation every ``adapt_every`` steps, every point appended
@@ -67,21 +69,22 @@ class _Continuation:
             self.progress(msg)
 
     # ------------------------------------------------------------------ steps
-    def correct(self, z, t, ds, F=None):
+    def correct(self, z, t, ds, F=None, start=None):
         """Corrector from (z, t) at arclength ds: chord iterations with the
-        factorisation F at z when given, else (or if they fail) Newton.
+        factorisation F (at z, or at a point near the solution) when given, else (or if
+        they fail) Newton, both from ``start`` (default the tangent predictor ``z + ds t``).
 
         Returns (NewtonResult, Factorization at the new point or None)."""
         bvp, st = self.bvp, self.settings
         bvp.arc = (z, t, ds)
         bvp.set_phase_reference(z)
         res = None
+        z0 = z + ds * t if start is None else start
         if F is not None:
-            res = bvp.solve_chord(F, z + ds * t, tol=st.tol, max_iter=3 * st.max_iter)
-            res.solver = None           # keep no reference to the old chord matrix
+            res = bvp.solve_refactoring(F, z0, tol=st.tol, max_iter=3 * st.max_iter)
             self.chord_iterations += res.iterations
         if res is None or not res.success:
-            res = bvp.solve(z + ds * t, tol=st.tol, max_iter=st.max_iter)
+            res = bvp.solve(z0, tol=st.tol, max_iter=st.max_iter)
             self.newton_iterations += res.iterations
         if not res.success:
             return res, None
@@ -96,20 +99,34 @@ class _Continuation:
         """Locate each detected special point between a and b; record them in order."""
         found = []
         for kind in kinds:
-            def value(orbit, t):
+            crossing = None
+            if kind == "neimark-sacker":
+                crossing = bif.ns_crossing(orbit_a.multipliers, orbit_b.multipliers,
+                                           self.auto)
+
+            def value(orbit, t, s):
+                if crossing is not None:        # the crossing pair, by continuity
+                    ref = crossing[0] + (s / ds) * (crossing[1] - crossing[0])
+                    return bif.ns_tracked_value(orbit.multipliers, ref, self.auto)
                 return bif.orbit_test_value(kind, orbit.multipliers, self.auto, t[-1])
 
+            # the last corrected point: the next one starts from its tangent line and
+            # chord iterations with its factorisation (nearer than a's)
+            near = {"s": 0.0, "z": z_a, "t": t_a, "F": F_a}
+
             def value_at(s):
-                res, F = self.correct(z_a, t_a, s, F_a)
+                start = near["z"] + (s - near["s"]) * near["t"]
+                res, F = self.correct(z_a, t_a, s, near["F"], start=start)
                 if not res.success:
                     return np.nan, None
                 orb = self.bvp.orbit(res.z, res, F)
                 if not orb.success:
                     return np.nan, None
                 t = self.bvp.tangent(self.bvp.bordered(F, res.z), t_a)
-                return value(orb, t), (orb, t)
+                near.update(s=s, z=res.z, t=t, F=F)
+                return value(orb, t, s), (orb, t)
 
-            phi_a, phi_b = value(orbit_a, t_a), value(orbit_b, t_b)
+            phi_a, phi_b = value(orbit_a, t_a, 0.0), value(orbit_b, t_b, ds)
             best = bif.secant_locate(value_at, ds, phi_a, phi_b)
             if best is not None:
                 found.append((best[0], kind, best[1]))

@@ -9,11 +9,12 @@ Periodic orbits (multipliers ``mu``, the trivial one removed for autonomous prob
 - branch point: the sign of prod(mu_r - 1) changes without a fold (location: mu_r - 1).
 Equilibria (eigenvalues ``lam`` of df/dy): Hopf when the number of complex eigenvalues
 with positive real part changes (location: Re of the eigenvalue that crossed); fold
-from the tangent. Location is a secant (Illinois) iteration in pseudo-arclength.
+from the tangent. Location is Brent's method in pseudo-arclength (``secant_locate``).
 """
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import brentq
 
 from . import floquet
 
@@ -119,6 +120,40 @@ def orbit_test_value(kind: str, mu: np.ndarray, autonomous: bool, tp: float) -> 
     raise ValueError(kind)
 
 
+def ns_crossing(mu_a: np.ndarray, mu_b: np.ndarray, autonomous: bool):
+    """(mu_a*, mu_b*): the complex multiplier (upper half plane) that left or entered
+    the unit circle between two orbits, at each end: of the upper complex multipliers
+    unstable at one end whose nearest multiplier at the other end is stable, the one
+    nearest the circle, with that nearest one. None if there is none."""
+    best = None
+    for one, other, flip in ((mu_b, mu_a, False), (mu_a, mu_b, True)):
+        one = nontrivial(np.asarray(one, complex), autonomous)
+        other = nontrivial(np.asarray(other, complex), autonomous)
+        up = unstable_multipliers(one) & ~_is_real(one) & (one.imag > 0)
+        for mu in one[up]:
+            partner = other[np.argmin(np.abs(other - mu))]
+            if not unstable_multipliers(partner) and (best is None or
+                                                     abs(mu) < abs(best[0])):
+                best = (mu, partner, flip)
+    if best is None:
+        return None
+    mu, partner, flip = best
+    return (mu, partner) if flip else (partner, mu)
+
+
+def ns_tracked_value(mu: np.ndarray, reference: complex, autonomous: bool) -> float:
+    """|mu_c| - 1 of the upper complex multiplier nearest ``reference`` (the crossing
+    multiplier followed by continuity, ``ns_crossing``); NaN if there is none. Unlike
+    the product over all complex pairs, it does not change sign when a pair far inside
+    the circle turns real (as film modes' multipliers near 0 do), and it is nearly
+    linear along the branch near the crossing."""
+    mu = nontrivial(np.asarray(mu, complex), autonomous)
+    c = mu[~_is_real(mu) & (mu.imag > 0)]
+    if not c.size:
+        return np.nan
+    return float(abs(c[np.argmin(np.abs(c - reference))]) - 1.0)
+
+
 def hopf_signature(lam: np.ndarray) -> int:
     """Number of complex eigenvalues with positive real part (``unstable_eigenvalues``)."""
     lam = np.asarray(lam, complex)
@@ -152,41 +187,50 @@ def hopf_test_value(lam: np.ndarray, omega: float | None = None) -> float:
     return float(c.real[np.argmin(np.abs(c - 1j * omega))])
 
 
+class _Stop(Exception):
+    """Ends the root finder: the test value is small enough, or a point failed."""
+
+
 def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
                   tol: float = 1e-11, max_iter: int = 12):
     """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b).
 
     value_at(s) -> (phi, data) corrects the point at arclength s from the bracket's start
     and returns the test value and whatever describes the point (None if it failed).
-    Illinois variant of regula falsi, kept inside the bracket. Returns (s, data) of the
-    best point, or None -- also when phi does not change sign between the ends (the
-    point was detected by the multiplier counts only): regula falsi would extrapolate
-    outside the step (a Neimark-Sacker "located" 600 rad/s beyond its bracket was seen).
+    Brent's method (``scipy.optimize.brentq``: secant and inverse quadratic
+    interpolation steps, bisection when they would leave the bracket), started from the
+    known end values, stopped as soon as ``|phi| <= tol``. Returns (s, data) of the
+    corrected point with the smallest ``|phi|``, or None -- also when phi does not
+    change sign between the ends (the point was detected by the multiplier counts only):
+    an interpolation would extrapolate outside the step (a Neimark-Sacker "located"
+    600 rad/s beyond its bracket was seen). On a curved test function (|mu| - 1 of a
+    crossing pair, -0.09 and +0.006 at the ends) it needs 4 corrections where regula
+    falsi (Illinois) needed 6.
     """
-    a, fa, b, fb = 0.0, phi_a, s_b, phi_b
-    if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
+    if not (np.isfinite(phi_a) and np.isfinite(phi_b)) or phi_a * phi_b > 0:
         return None
-    best = None
-    side = 0
-    for _ in range(max_iter):
-        if not (np.isfinite(fa) and np.isfinite(fb)) or fa == fb:
-            break
-        s = b - fb * (b - a) / (fb - fa)
-        if not min(a, b) <= s <= max(a, b):
-            s = 0.5 * (a + b)
+    if phi_a == 0 or phi_b == 0:
+        return None
+    best = []
+
+    def f(s):
+        if s == 0.0:
+            return phi_a
+        if s == s_b:
+            return phi_b
         phi, data = value_at(s)
         if data is None or not np.isfinite(phi):
-            break
-        best = (s, data)
-        if abs(phi) <= tol or abs(b - a) <= 1e-12 * max(abs(s_b), 1e-300):
-            break
-        if phi * fb < 0:
-            a, fa = b, fb
-            b, fb = s, phi
-            side = 0
-        else:
-            b, fb = s, phi
-            if side == -1:
-                fa /= 2
-            side = -1
-    return best
+            raise _Stop
+        best.append((abs(phi), len(best), s, data))
+        if abs(phi) <= tol:
+            raise _Stop
+        return phi
+    try:
+        brentq(f, 0.0, s_b, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
+               maxiter=max_iter)
+    except (_Stop, RuntimeError):
+        pass
+    if not best:
+        return None
+    _, _, s, data = min(best, key=lambda item: item[:2])
+    return s, data

@@ -237,6 +237,32 @@ class PeriodicBVP:
             return NewtonResult(False, 3, f"singular chord matrix: {exc}", z0, 0, np.inf)
         return chord(solver, self.residual, z0, self.nY, tol=tol, max_iter=max_iter)
 
+    def solve_refactoring(self, F: "Factorization", z0, tol=1e-9, max_iter=12,
+                          refactor: int = 2):
+        """Chord iterations with F from z0; when they stop contracting, the Jacobian is
+        factored again at the iterate with the smaller residual (the chord's last one,
+        or z0) and the chord iterations go on from there, at most ``refactor`` times
+        (Shamanskii's variant of Newton: the corrections made so far are kept, not
+        thrown away for Newton from z0). ``iterations`` of the result: those of the last
+        chord pass plus one per new factorisation (the effort the step control reads,
+        as Newton's count would be)."""
+        res = self.solve_chord(F, z0, tol=tol, max_iter=max_iter)
+        r0 = None
+        for k in range(refactor):
+            if res.success or res.status == 2:
+                break
+            if r0 is None:
+                r0 = float(np.max(np.abs(self.residual(z0))))
+            start = res.z if res.residual_norm < r0 else z0
+            try:
+                F = self.factor(start)
+            except LINALG_ERRORS:
+                break
+            res = self.solve_chord(F, start, tol=tol, max_iter=max_iter)
+            res.iterations += k + 1
+        res.solver = None
+        return res
+
     def tangent(self, solver, t_prev=None) -> np.ndarray:
         """Unit tangent (w-norm) from a BorderedSolver whose last row is ``w * t_prev``:
         solves ``[F_z; phase; w t_prev] t = [0; 0; 1]``."""

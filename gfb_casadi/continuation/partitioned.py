@@ -26,7 +26,7 @@ smaller than ``MIN_COMPONENT`` moved to the border. ``None`` when nothing beats 
 dense condensation by 2x (a dense df/dy, a chain of modes).
 
 Pivoting does not cross the components: a component block that is singular or
-ill-conditioned (reciprocal condition below ``RCOND_MIN``) raises
+ill-conditioned (a pivot below ``RCOND_MIN`` times its largest entry) raises
 ``PartitionBreakdown``, and the caller factors densely instead.
 """
 from __future__ import annotations
@@ -40,7 +40,7 @@ from scipy.linalg import lapack
 from scipy.sparse.csgraph import connected_components
 
 MIN_COMPONENT = 8          # states; smaller components join the border
-RCOND_MIN = 1e-11          # below: PartitionBreakdown (dense condensation instead)
+RCOND_MIN = 1e-12          # smallest pivot / largest entry; below: PartitionBreakdown
 GAIN_MIN = 2.0             # the partition must need 2x fewer flops than dense
 
 
@@ -55,7 +55,8 @@ class StatePartition:
     component c depend on (its own and border neighbours); border_columns[c]: the
     border states that c's rows depend on; border_rows[c]: the border states whose rows
     depend on c (all sorted); flops: estimated factorisation flops per interval, beside
-    ``dense_flops`` of the dense condensation."""
+    ``dense_flops`` of the dense condensation; pattern: (rows, cols) (nnz,) of
+    df/dy's pattern."""
     components: tuple
     border: np.ndarray
     start_columns: tuple
@@ -63,6 +64,7 @@ class StatePartition:
     border_rows: tuple
     flops: float
     dense_flops: float
+    pattern: tuple = ()        # (rows, cols) of df/dy's nonzeros
 
 
 def _cost(comps, p_b, n, m) -> float:
@@ -123,25 +125,27 @@ def find_partition(S_rows, S_cols, n: int, m: int) -> StatePartition | None:
         return None
     cost, comps, border, starts, bcols, brows = best
     return StatePartition(tuple(comps), border, tuple(starts), tuple(bcols), tuple(brows),
-                          float(cost), float(dense))
+                          float(cost), float(dense),
+                          (np.asarray(S_rows, int), np.asarray(S_cols, int)))
 
 
-def _blocks(A, Dh, TL, rows, cols, points):
-    """Sub-blocks (N, m |rows|, |points| |cols|) of the interval blocks of dR/dY.
+def _blocks(A, Dh, W, rows, cols, points):
+    """Sub-block (m |rows|, |points| |cols|) of one interval's block of dR/dY.
 
-    A: (N, m, n, n) df/dy at the collocation points; Dh: (N, m, m+1) D / h_i;
-    TL: (m, m+1) T L; rows, cols: state indices; points: basis points j (0..m).
+    A: (m, n, n) df/dy at the interval's collocation points; Dh: (m, m+1) D / h_i;
+    W: (m, m+1) -T L; rows, cols: state indices; points: basis points j (0..m).
     Row (k, a): collocation point k, state rows[a]; column (j, b): basis point
-    points[j], state cols[b]; value ``Dh[i, k, j] [rows[a] == cols[b]] - TL[k, j]
-    A[i, k, rows[a], cols[b]]``.
+    points[j], state cols[b]; value ``Dh[k, j] [rows[a] == cols[b]] + W[k, j]
+    A[k, rows[a], cols[b]]``.
     """
-    N, m = A.shape[:2]
-    sub = A[:, :, rows][:, :, :, cols]                               # (N, m, R, C)
-    out = -TL[None, :, None, points, None] * sub[:, :, :, None, :]   # (N, m, R, P, C)
+    m = A.shape[0]
+    sub = np.take(np.take(A, rows, axis=1), cols, axis=2)            # (m, R, C)
+    w = np.ascontiguousarray(W[:, points])                            # (m, P)
+    out = sub[:, :, None, :] * w[:, None, :, None]                    # (m, R, P, C)
     ia, ib = np.nonzero(rows[:, None] == cols[None, :])
     if ia.size:
-        out[:, :, ia, :, ib] += Dh[None][:, :, :, points]
-    return out.reshape(N, m * len(rows), len(points) * len(cols))
+        out[:, ia, :, ib] += Dh[None][:, :, points]
+    return out.reshape(m * len(rows), len(points) * len(cols))
 
 
 def _getrf(a, what):
@@ -151,9 +155,10 @@ def _getrf(a, what):
     return lu, piv
 
 
-def _rcond(lu, anorm) -> float:
-    rcond, info = lapack.dgecon(lu, anorm, norm="1")
-    return float(rcond) if info == 0 else 0.0
+def _ill_conditioned(lu, block) -> bool:
+    """A pivot of the LU factors below ``RCOND_MIN`` times the block's largest entry
+    (a cheap sign of a near-singular component block)."""
+    return bool(np.min(np.abs(np.diag(lu))) < RCOND_MIN * np.max(np.abs(block)))
 
 
 class PartitionedCondensedLU:
@@ -173,12 +178,10 @@ class PartitionedCondensedLU:
         self.N, self.m, self.n, self.part, self._matvec = N, m, n, part, matvec
         self.idx = idx
         Dh = D[None, :, :] / h[:, None, None]                          # (N, m, m+1)
-        TL = period * L
-        inner = np.arange(1, m + 1)
+        W = -period * L
+        inner, first = np.arange(1, m + 1), np.array([0])
         bd = part.border
-        self._A, self._Dh, self._TL = A, Dh, TL
-        M_BB = _blocks(A, Dh, TL, bd, bd, inner)
-        C0_B = _blocks(A, Dh, TL, bd, np.arange(n), np.array([0]))
+        self._A, self._Dh, self._TL = A, Dh, period * L
         pos = np.full(n, -1)
         pos[bd] = np.arange(bd.size)                 # state -> position in the border
         comps = []
@@ -187,33 +190,34 @@ class PartitionedCondensedLU:
             # border columns / rows of c at points 1..m, in the border block's order
             cols = (np.arange(m)[:, None] * bd.size + pos[bc][None, :]).ravel()
             rows = (np.arange(m)[:, None] * bd.size + pos[br][None, :]).ravel()
-            comps.append({"s": c, "q": q, "bcols": cols, "brows": rows,
-                          "Mcc": _blocks(A, Dh, TL, c, c, inner),
-                          "McB": _blocks(A, Dh, TL, c, bc, inner),
-                          "MBc": _blocks(A, Dh, TL, br, c, inner),
-                          "C0": _blocks(A, Dh, TL, c, q, np.array([0]))})
+            comps.append({"s": c, "q": q, "bc": bc, "br": br, "bcols": cols,
+                          "brows": rows, "MBc": np.empty((N, rows.size, m * c.size))})
         pb = bd.size
         gammas = np.empty((N, n, n))
         self._lu_c = [[None] * N for _ in comps]
         self._Y = [np.empty((N, m * c["s"].size, c["bcols"].size)) for c in comps]
         self._lu_S = [None] * N
         for i in range(N):
-            S = M_BB[i].copy()                                        # (m pB, m pB)
-            RB = C0_B[i].copy()                                       # (m pB, n)
+            Ai, Di = A[i], Dh[i]
+            S = _blocks(Ai, Di, W, bd, bd, inner)                     # (m pB, m pB)
+            RB = _blocks(Ai, Di, W, bd, np.arange(n), first)          # (m pB, n)
             Zs = []
             for ci, c in enumerate(comps):
-                Mcc = c["Mcc"][i]
+                Mcc = _blocks(Ai, Di, W, c["s"], c["s"], inner)
                 lu, piv = _getrf(Mcc, f"component block {ci} in interval {i}")
-                if _rcond(lu, np.abs(Mcc).sum(axis=0).max()) < RCOND_MIN:
+                if _ill_conditioned(lu, Mcc):
                     raise PartitionBreakdown(f"ill-conditioned component block {ci} "
                                              f"in interval {i}")
                 self._lu_c[ci][i] = (lu, piv)
-                rhs = np.hstack([c["McB"][i], c["C0"][i]])
+                rhs = np.hstack([_blocks(Ai, Di, W, c["s"], c["bc"], inner),
+                                 _blocks(Ai, Di, W, c["s"], c["q"], first)])
+                MBc = c["MBc"][i]
+                MBc[...] = _blocks(Ai, Di, W, c["br"], c["s"], inner)
                 YZ, _ = lapack.dgetrs(lu, piv, rhs)
                 nb = c["bcols"].size
                 Y, Z = YZ[:, :nb], YZ[:, nb:]                         # (m p, .), (m p, |q|)
                 self._Y[ci][i] = Y
-                upd = c["MBc"][i] @ YZ                                # (m |br|, nb + |q|)
+                upd = MBc @ YZ                                # (m |br|, nb + |q|)
                 S[np.ix_(c["brows"], c["bcols"])] -= upd[:, :nb]
                 RB[np.ix_(c["brows"], c["q"])] -= upd[:, nb:]
                 Zs.append(Z)
@@ -227,52 +231,72 @@ class PartitionedCondensedLU:
                 end = -(self._Y[ci][i][-p:] @ XB[c["bcols"]])         # (p, n)
                 end[:, c["q"]] -= Zs[ci][-p:]
                 gammas[i][c["s"]] = end
-        self._comps = [{"s": c["s"], "MBc": c["MBc"], "bcols": c["bcols"],
-                        "brows": c["brows"]} for c in comps]
+        flat = np.arange(m)[:, None] * n                               # point offsets
+        self._rows_B = (flat + bd[None, :]).ravel()
+        self._comps = [{"rows": (flat + c["s"][None, :]).ravel(), "MBc": c["MBc"],
+                        "bcols": c["bcols"], "brows": c["brows"]} for c in comps]
+        # df/dy at every collocation point as one sparse (N m n, N n) matrix
+        pr, pc = part.pattern
+        ii, kk, jj = np.meshgrid(np.arange(N), np.arange(m), np.arange(pr.size),
+                                 indexing="ij")
+        self._A_sparse = sp.csr_matrix(
+            (A[:, :, pr, pc].ravel(), (((ii * m + kk) * n + pr[jj]).ravel(),
+                                       (ii * n + pc[jj]).ravel())), shape=(N * m * n, N * n))
         self.gammas = gammas
         self.reduced = CyclicLU(gammas)
 
-    def _interval_solve(self, i, R):
-        """Values at basis points 1..m (m, n, k) of interval i with start value 0:
-        R (m, n, k) the right-hand side at the collocation points."""
-        m, k = self.m, R.shape[2]
-        bd = self.part.border
+    def _solve_intervals(self, R):
+        """Values at basis points 1..m of every interval with start value 0.
+
+        R: (N, m n, k) right-hand sides at the collocation points (row k n + a:
+        point k, state a). Returns (N, m n, k), row (j - 1) n + b: basis point j,
+        state b. Gathers and products are batched over the intervals; the LAPACK
+        solves run per interval."""
+        N = self.N
+        k = R.shape[2]
         out = np.empty_like(R)
-        rB = R[:, bd].reshape(-1, k).copy()
+        rB = np.take(R, self._rows_B, axis=1)                         # (N, m pB, k)
         us = []
         for ci, c in enumerate(self._comps):
-            lu, piv = self._lu_c[ci][i]
-            u, _ = lapack.dgetrs(lu, piv, R[:, c["s"]].reshape(-1, k))
-            rB[c["brows"]] -= c["MBc"][i] @ u
+            Rc = np.take(R, c["rows"], axis=1)
+            u = np.empty_like(Rc)
+            for i in range(N):
+                lu, piv = self._lu_c[ci][i]
+                u[i], _ = lapack.dgetrs(lu, piv, Rc[i])
+            rB[:, c["brows"]] -= np.matmul(c["MBc"], u)
             us.append(u)
-        wB, _ = lapack.dgetrs(self._lu_S[i][0], self._lu_S[i][1], rB)
-        out[:, bd] = wB.reshape(m, -1, k)
+        wB = np.empty_like(rB)
+        for i in range(N):
+            wB[i], _ = lapack.dgetrs(self._lu_S[i][0], self._lu_S[i][1], rB[i])
+        out[:, self._rows_B] = wB
         for ci, c in enumerate(self._comps):
-            w = us[ci] - self._Y[ci][i] @ wB[c["bcols"]]
-            out[:, c["s"]] = w.reshape(m, -1, k)
+            us[ci] -= np.matmul(self._Y[ci], wB[:, c["bcols"]])
+            out[:, c["rows"]] = us[ci]
         return out
 
     def _start_product(self, x):
-        """C0_i x_i (N, m, n, k) for start values x (N, n, k): the point-0 columns."""
-        Ax = np.matmul(self._A, x[:, None])                           # (N, m, n, k)
-        return (self._Dh[:, :, 0, None, None] * x[:, None]
-                - self._TL[None, :, 0, None, None] * Ax)
+        """C0_i x_i (N, m n, k) for start values x (N, n, k): the point-0 columns,
+        ``Dh[i, k, 0] x_i - T L[k, 0] A_ik x_i`` (A_ik x_i by the sparse pattern)."""
+        N, m, n = self.N, self.m, self.n
+        k = x.shape[2]
+        Ax = (self._A_sparse @ x.reshape(N * n, k)).reshape(N, m, n, k)
+        out = self._Dh[:, :, 0, None, None] * x[:, None] - self._TL[None, :, 0, None, None] * Ax
+        return out.reshape(N, m * n, k)
 
     def solve(self, r):
         r = np.asarray(r, float)
         vec = r.ndim == 1
         N, m, n = self.N, self.m, self.n
-        R = r.reshape(N, m, n, -1)
-        g = np.stack([self._interval_solve(i, R[i])[-1] for i in range(N)])  # (N, n, k)
+        R = r.reshape(N, m * n, -1)
+        k = R.shape[2]
+        g = self._solve_intervals(R)[:, (m - 1) * n:]                 # (N, n, k)
         x0 = self.reduced.solve(g)                                    # (N, n, k)
-        R2 = R - self._start_product(x0)
-        W = np.empty((N, m, n, R.shape[3]))
-        W[:, 0] = x0
-        for i in range(N):
-            W[i, 1:] = self._interval_solve(i, R2[i])[:-1]
+        W = np.empty((N, m * n, k))
+        W[:, :n] = x0
+        W[:, n:] = self._solve_intervals(R - self._start_product(x0))[:, :(m - 1) * n]
         if vec:
             return W.reshape(-1)
-        return W.reshape(N * m * n, -1)
+        return W.reshape(N * m * n, k)
 
     def matvec(self, x):
         return self._matvec(x)

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from gfb_casadi import progress
-from gfb_casadi.continuation import continue_periodic, solve_periodic
+from gfb_casadi.continuation import continue_periodic, continue_to, solve_periodic
 from gfb_casadi.continuation.bifurcation import nontrivial
 
 from . import model as pm
@@ -78,10 +78,21 @@ def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
 
 
 def first_orbit(prob, model, guess, params, period, ntst, ncol):
-    """The orbit at ``params`` from the static ``guess``; for the nonlinear model, when
-    that fails, through smaller ring amplitudes (``_amplitude_ramp``)."""
+    """The orbit at ``params`` from the static ``guess``. For the nonlinear model with
+    the rings moving: the unexcited orbit (the equilibrium, ``delta`` 0) carried to
+    ``delta`` by the engine's homotopy (``continuation.continue_to``: the linear
+    response as the first predictor, chord corrections), and, should that fail, Newton
+    from the static guess, then smaller ring amplitudes (``_amplitude_ramp``)."""
+    nonlinear = isinstance(model, pm.NonlinearExcited)
+    if params["delta"] > 0 and nonlinear:
+        base = solve_periodic(prob, guess, dict(params, delta=0.0), period=period,
+                              ntst=ntst, ncol=ncol)
+        if base.success:
+            orbit = continue_to(prob, base, "delta", params["delta"])
+            if orbit.success:
+                return orbit
     orbit = solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
-    if not orbit.success and params["delta"] > 0 and isinstance(model, pm.NonlinearExcited):
+    if not orbit.success and params["delta"] > 0 and nonlinear:
         orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
     return orbit
 

@@ -1,0 +1,85 @@
+"""A periodic orbit carried to another value of one parameter (a homotopy): natural-
+parameter continuation with the orbit's derivative in the parameter as predictor and
+chord iterations on the last point's factorisation as corrector.
+
+Used to reach an orbit that Newton does not find from a poor guess, e.g. a strongly
+forced orbit from the unforced equilibrium (forcing amplitude 0 -> target). The first
+step tries the whole way (its predictor is the linear response); a step whose chord
+iterations do not contract is halved, one that converges fast is doubled.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .bvp import PeriodicBVP
+from .newton import LINALG_ERRORS, NewtonResult
+
+
+def parameter_derivative(bvp: PeriodicBVP, F, j: int) -> np.ndarray:
+    """dz/dp_j (z: Y and, autonomous, T) at F's point with the other parameters fixed:
+    solves ``[A, dR/dT; phase, 0] dz = -[dR/dp_j; 0]`` with the factorisation F."""
+    dp = F.lin["dp"][:, j]
+    x, e = bvp.bordered(F).solve(-dp, np.zeros(bvp.n_extra))
+    return np.concatenate([x, e])
+
+
+def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
+                max_steps: int = 40, chord_iter: int = 24, min_fraction: float = 1e-3,
+                linear_solver: str = "auto"):
+    """The orbit at ``param = target`` from the converged ``orbit`` (a PeriodicOrbit) at
+    another value, on the orbit's mesh (see module docstring).
+
+    param: a parameter name or index; tol: the corrector's relative step tolerance (as
+    ``solve_periodic``); max_steps: predictor-corrector steps at most; chord_iter: chord
+    iterations per step at most; min_fraction: give up when a step falls below this
+    fraction of the whole way. Returns a PeriodicOrbit with Floquet multipliers,
+    ``success`` False (never an exception) when the target is not reached, with the
+    message saying where it stopped.
+    """
+    j = problem.param_index(param)
+    p = problem.param_vector(orbit.params)
+    bvp = PeriodicBVP(problem, p, orbit.ntst, orbit.ncol, orbit.scheme, orbit.mesh,
+                      linear_solver=linear_solver)
+    z = bvp.pack(orbit.state[:-1], orbit.period if not problem.forced else None)
+    value, target = float(p[j]), float(target)
+    total = target - value
+    res = NewtonResult(True, 0, "start", z, 0, orbit.residual_norm)
+    try:
+        bvp.set_phase_reference(z)
+        F = bvp.factor(z)
+    except LINALG_ERRORS as exc:
+        return bvp.orbit(z, NewtonResult(False, 3, f"singular start: {exc}", z, 0, np.inf))
+    step = total
+    for _ in range(max_steps):
+        if value == target:
+            break
+        trial = target - value if abs(step) >= abs(target - value) else step
+        dz = parameter_derivative(bvp, F, j)
+        bvp.p[j] = value + trial if trial != target - value else target
+        bvp.set_phase_reference(z)
+        r = bvp.solve_chord(F, z + trial * dz, tol=tol, max_iter=chord_iter)
+        r.solver = None
+        Fn = None
+        if r.success:
+            try:
+                Fn = bvp.factor(r.z)
+            except LINALG_ERRORS:
+                Fn = None
+        if Fn is None:
+            bvp.p[j] = value
+            step = trial / 2
+            if abs(step) < min_fraction * abs(total):
+                res = NewtonResult(False, 1, f"{problem.param_names[j]} stopped at "
+                                   f"{value:.10g} on the way to {target:.10g}: {r.message}",
+                                   z, r.iterations, r.residual_norm)
+                break
+            continue
+        z, F, res = r.z, Fn, r
+        value = float(bvp.p[j])
+        step = 2 * trial if r.iterations <= 8 else trial
+    else:
+        if value != target:
+            res = NewtonResult(False, 1, f"{problem.param_names[j]} reached only "
+                               f"{value:.10g} of {target:.10g} in {max_steps} steps", z,
+                               res.iterations, res.residual_norm)
+    return bvp.orbit(z, res, F)
