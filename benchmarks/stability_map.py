@@ -68,15 +68,9 @@ def step_time(case_path):
     return dt / max(len(r["branch"]) - 1, 1), n_state, len(r["branch"])
 
 
-def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
-    """Seconds per continuation step of the ring-excited nonlinear model (thesis
-    2.5.6-2.5.8: transient Galerkin-reduced GFBs with the foil base moved by the rings,
-    period 2 pi / Omega_ex), ntst 12, ncol 4, Floquet multipliers included, after the
-    first orbit (whose time, with the one-off timing of the two linear solvers, is
-    returned apart). Returns (s/step, n_state, Floquet method, first-orbit s, points)."""
+def _nonlinear_problem(case_path):
+    """(model, problem) of the case's first nonlinear periodic analysis."""
     from gfb_casadi.analysis.periodic import model as pm
-    from gfb_casadi.analysis.periodic.branch import first_orbit
-    from gfb_casadi.continuation import continue_periodic
     from gfb_casadi.run import RunContext
     case = load_case(case_path)
     ctx = RunContext(case, tempfile.gettempdir(), quiet=True)
@@ -84,8 +78,22 @@ def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
                 and a.model == "nonlinear")
     data = pm.nonlinear_model_data(ctx, spec)
     model = pm.build_model(data)
-    prob = pm.problem(model, "forced", data["name"])
+    return model, pm.problem(model, "forced", data["name"])
+
+
+def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
+    """Seconds per continuation step of the ring-excited nonlinear model (thesis
+    2.5.6-2.5.8: transient Galerkin-reduced GFBs with the foil base moved by the rings,
+    period 2 pi / Omega_ex), ntst 12, ncol 4, Floquet multipliers included, after the
+    first orbit (whose time, from the static equilibrium, is returned apart; it includes
+    the one-off choice of the linear solver from the collocation pattern). Returns
+    (s/step, n_state, Floquet method, first-orbit s, points)."""
+    from gfb_casadi.analysis.periodic import model as pm
+    from gfb_casadi.analysis.periodic.branch import first_orbit
+    from gfb_casadi.continuation import continue_periodic
+    model, prob = _nonlinear_problem(case_path)
     guess, period = pm.initial_guess(model, speed, wex)
+    prob.model(12 * 4)                                 # load the compiled library
     t0 = time.perf_counter()
     orbit = first_orbit(prob, model, guess, {"speed": speed, "excitation_frequency": wex,
                                              "delta": delta}, period, 12, 4)
@@ -97,21 +105,105 @@ def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
     return spt, prob.n, orbit.floquet_method, t_first, len(b)
 
 
+def bifurcation_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2,
+                          hi=4500.0):
+    """Seconds of the continuation step that crosses the first Neimark-Sacker (or other
+    special) point of the nonlinear branch at Omega_ex = ``wex``, from the point before
+    it to the point after it, the location included (ntst 12, ncol 4, ds 100 up to 400
+    rad/s, as ``cases/thesis_stability_nonlinear.yaml``). Returns (s, kind, speed of
+    the point in rad/s, plain s per step before it)."""
+    from gfb_casadi.analysis.periodic import model as pm
+    from gfb_casadi.analysis.periodic.branch import first_orbit
+    from gfb_casadi.continuation import continue_periodic
+    model, prob = _nonlinear_problem(case_path)
+    guess, period = pm.initial_guess(model, speed, wex)
+    orbit = first_orbit(prob, model, guess, {"speed": speed, "excitation_frequency": wex,
+                                             "delta": delta}, period, 12, 4)
+    stamps = [time.perf_counter()]
+    b = continue_periodic(prob, orbit, free="speed", ds=100.0, ds_max=400.0,
+                          max_steps=60, bounds={"speed": (speed, hi)}, tol=1e-9,
+                          stop_on_loss=True,
+                          on_point=lambda i, v: stamps.append(time.perf_counter()))
+    if not b.special_points:
+        return float("nan"), "none", float("nan"), float("nan")
+    sp = b.special_points[0]
+    # points: 0 (start, before stamps[0]) .. sp.index - 1, the special point sp.index,
+    # then the point after it; stamps[k] is when point k was recorded (k >= 1)
+    before, after = sp.index - 1, sp.index + 1
+    dt = stamps[after] - stamps[max(before, 0)]
+    plain = (stamps[max(before, 0)] - stamps[0]) / max(before, 1)
+    return dt, sp.kind, sp.parameter, plain
+
+
+_CODEGEN_SNIPPET = """
+import os, sys, time, types
+from gfb_casadi.case import load_case
+from gfb_casadi.case.build import rotor_bearing_system
+from gfb_casadi.run import RunContext
+case = load_case(sys.argv[1])
+ctx = RunContext(case, os.environ["GFB_CASADI_CACHE"], quiet=True)
+spec = types.SimpleNamespace(bearing_model="full", foil_damping_frequency=next(
+    a.foil_damping_frequency for a in case.analyses if getattr(a, "model", "") == "nonlinear"))
+system = rotor_bearing_system(case, ctx.rotor(), ctx.reduced_rotor(), spec)
+t0 = time.perf_counter()
+system.functions
+print(time.perf_counter() - t0, system.n_state)
+"""
+
+
+def codegen_full_time(case_path):
+    """Seconds of the cold generation and compilation of the rotor on the full 2-D film
+    transient GFB models (``bearing_model: full``, the case's film mesh; what
+    ``RotorBearingSystem.functions`` builds: f, df/dy, forces) into an empty
+    code-generation cache (``GFB_CASADI_CACHE`` set to a fresh temporary directory), in
+    a fresh process so that nothing is cached in memory either. Returns (s, n_state)."""
+    import os
+    import subprocess
+    import sys
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, GFB_CASADI_CACHE=cache)
+        out = subprocess.run([sys.executable, "-c", _CODEGEN_SNIPPET, str(case_path)],
+                             env=env, capture_output=True, text=True, check=True)
+    secs, n = out.stdout.split()[-2:]
+    return float(secs), int(n)
+
+
+def nonlinear_map_time(case_path, jobs=2):
+    """Wall seconds of ``gfb run <case> --out <tmp> --jobs <jobs> --quiet`` (the CLI, in
+    a fresh process; code-generation cache as it is)."""
+    import subprocess
+    import sys
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "gfb_casadi", "run", str(case_path),
+                               "--out", tmp, "--jobs", str(jobs), "--quiet"],
+                              capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+    return wall, proc.returncode == 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--case", default=str(ROOT / "cases" / "thesis_stability_fig431.yaml"))
     ap.add_argument("--only", default="map")
     ap.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--nonlinear", action="store_true",
-                    help="also time continuation steps of the nonlinear model (a minute)")
+                    help="time the nonlinear model instead (steps, first orbit, a located "
+                         "bifurcation, the full-film code generation, the nonlinear map); "
+                         "the last line is RESULT ...")
     ap.add_argument("--nonlinear-case",
                     default=str(ROOT / "cases" / "thesis_stability_fig433.yaml"))
+    ap.add_argument("--bifurcation-case",
+                    default=str(ROOT / "cases" / "thesis_stability_nonlinear.yaml"))
+    ap.add_argument("--map-case",
+                    default=str(ROOT / "cases" / "thesis_stability_nonlinear.yaml"))
+    ap.add_argument("--skip-map", action="store_true",
+                    help="with --nonlinear: leave out the nonlinear map (5+ minutes)")
+    ap.add_argument("--skip-codegen", action="store_true",
+                    help="with --nonlinear: leave out the full-film code generation")
     args = ap.parse_args()
     if args.nonlinear:
-        spt, n, how, first, npt = nonlinear_step_time(args.nonlinear_case)
-        print(f"nonlinear ring-excited model: {n} states, {spt:.2f} s per continuation "
-              f"step (ntst 12, ncol 4, Floquet {how}, {npt} points; first orbit "
-              f"{first:.1f} s incl. the one-off linear-solver timing)", flush=True)
+        return nonlinear_main(args)
     case = load_case(args.case)
     spt, n_state, n_point = step_time(args.case)
     print(f"linear excited model: {n_state} states, {spt:.3f} s per continuation step "
@@ -137,6 +229,33 @@ def main():
               f"{table['anti_resonance_band_low'][i]:.1f}-"
               f"{table['anti_resonance_band_high'][i]:.1f} | "
               f"{table['anti_resonance_gain'][i]:.1f} |")
+
+
+def nonlinear_main(args):
+    """The nonlinear figures, then ``RESULT step_plain_s=.. step_bifurcation_s=..
+    first_orbit_s=.. map_s=.. codegen_full_s=..`` as the last line (``skipped`` for a
+    figure left out)."""
+    spt, n, how, first, npt = nonlinear_step_time(args.nonlinear_case)
+    print(f"nonlinear ring-excited model: {n} states, {spt:.3f} s per continuation "
+          f"step (ntst 12, ncol 4, Floquet {how}, {npt} points); first orbit "
+          f"{first:.2f} s", flush=True)
+    bif_s, kind, where, plain = bifurcation_step_time(args.bifurcation_case)
+    print(f"step through the located {kind} point at {where:.6g} rad/s: {bif_s:.3f} s "
+          f"(plain steps before it {plain:.3f} s)", flush=True)
+    cg = "skipped"
+    if not args.skip_codegen:
+        secs, n_full = codegen_full_time(args.map_case)
+        cg = f"{secs:.1f}"
+        print(f"full-film model ({n_full} states): cold code generation + compilation "
+              f"{secs:.1f} s", flush=True)
+    map_s = "skipped"
+    if not args.skip_map:
+        wall, ok = nonlinear_map_time(args.map_case)
+        map_s = f"{wall:.1f}"
+        print(f"{Path(args.map_case).name} --jobs 2: {wall:.1f} s wall "
+              f"({'ok' if ok else 'FAILED'})", flush=True)
+    print(f"RESULT step_plain_s={spt:.3f} step_bifurcation_s={bif_s:.3f} "
+          f"first_orbit_s={first:.2f} map_s={map_s} codegen_full_s={cg}")
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ Tangent predictor; corrector: chord iterations
 with the factorisation made at the last point (which also gives its multipliers and
 tangent), the Jacobian factored again where they stop contracting (up to twice), Newton
 from the predictor if that fails too;
-adaptive step (grow by 1.5 after at most 5 corrector iterations, halve on failure, stop
+adaptive step (grow by 1.5 after at most 8 chord iterations, halve on failure, stop
 below ``ds_min`` with the reason recorded), special points located by secant in
 arclength, optional mesh adaptation every ``adapt_every`` steps, every point appended
 to HDF5 as computed, and ``resume_periodic`` to continue a branch stored in a file.
@@ -127,7 +127,14 @@ class _Continuation:
                 return value(orb, t, s), (orb, t)
 
             phi_a, phi_b = value(orbit_a, t_a, 0.0), value(orbit_b, t_b, ds)
-            best = bif.secant_locate(value_at, ds, phi_a, phi_b)
+            guess = None
+            if crossing is not None and len(self.branch) >= 2:
+                # the parabola through the point before a as well
+                h = float(self.branch.arclength[-1] - self.branch.arclength[-2])
+                phi_prev = bif.ns_tracked_value(self.branch.multipliers[-2], crossing[0],
+                                                self.auto)
+                guess = bif.quadratic_root(-h, phi_prev, ds, phi_a, phi_b)
+            best = bif.secant_locate(value_at, ds, phi_a, phi_b, guess=guess)
             if best is not None:
                 found.append((best[0], kind, best[1]))
         s_a = self.s

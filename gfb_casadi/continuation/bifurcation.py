@@ -191,8 +191,21 @@ class _Stop(Exception):
     """Ends the root finder: the test value is small enough, or a point failed."""
 
 
+def quadratic_root(s_prev: float, phi_prev: float, s_b: float, phi_a: float,
+                   phi_b: float) -> float | None:
+    """The zero in (0, s_b) of the parabola through (s_prev, phi_prev), (0, phi_a) and
+    (s_b, phi_b) (s_prev < 0: the point before the bracket), or None."""
+    if not (s_prev < 0 < s_b and np.all(np.isfinite([phi_prev, phi_a, phi_b]))):
+        return None
+    c = np.polyfit([s_prev, 0.0, s_b], [phi_prev, phi_a, phi_b], 2)
+    roots = np.roots(c) if c[0] != 0 else np.roots(c[1:])
+    inside = [float(r.real) for r in np.atleast_1d(roots)
+              if abs(r.imag) <= 1e-12 * abs(s_b) and 0 < r.real < s_b]
+    return inside[0] if len(inside) == 1 else None
+
+
 def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
-                  tol: float = 1e-11, max_iter: int = 12):
+                  tol: float = 1e-11, max_iter: int = 12, guess: float | None = None):
     """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b).
 
     value_at(s) -> (phi, data) corrects the point at arclength s from the bracket's start
@@ -203,9 +216,11 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
     corrected point with the smallest ``|phi|``, or None -- also when phi does not
     change sign between the ends (the point was detected by the multiplier counts only):
     an interpolation would extrapolate outside the step (a Neimark-Sacker "located"
-    600 rad/s beyond its bracket was seen). On a curved test function (|mu| - 1 of a
-    crossing pair, -0.09 and +0.006 at the ends) it needs 4 corrections where regula
-    falsi (Illinois) needed 6.
+    600 rad/s beyond its bracket was seen). ``guess`` in (0, s_b) (e.g.
+    ``quadratic_root`` through the point before the bracket) is corrected first and
+    narrows the bracket. On a curved test function (|mu| - 1 of a crossing pair, -0.09
+    and +0.006 at the ends) Brent needs 5 corrections where regula falsi (Illinois)
+    needed 6, and 3 after a quadratic guess.
     """
     if not (np.isfinite(phi_a) and np.isfinite(phi_b)) or phi_a * phi_b > 0:
         return None
@@ -225,8 +240,15 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
         if abs(phi) <= tol:
             raise _Stop
         return phi
+    lo, hi = 0.0, s_b
     try:
-        brentq(f, 0.0, s_b, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
+        if guess is not None and 0 < guess < s_b:
+            phi = f(guess)
+            lo, hi = (lo, guess) if phi * phi_a < 0 else (guess, hi)
+            known = {lo: phi_a if lo == 0.0 else phi, hi: phi_b if hi == s_b else phi}
+            g = f
+            f = lambda s: known[s] if s in known else g(s)  # noqa: E731
+        brentq(f, lo, hi, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
                maxiter=max_iter)
     except (_Stop, RuntimeError):
         pass

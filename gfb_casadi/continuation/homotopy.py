@@ -1,6 +1,7 @@
 """A periodic orbit carried to another value of one parameter (a homotopy): natural-
 parameter continuation with the orbit's derivative in the parameter as predictor and
-chord iterations on the last point's factorisation as corrector.
+chord iterations on the last point's factorisation as corrector (factored again where they
+stall, ``PeriodicBVP.solve_refactoring``).
 
 Used to reach an orbit that Newton does not find from a poor guess, e.g. a strongly
 forced orbit from the unforced equilibrium (forcing amplitude 0 -> target). The first
@@ -26,8 +27,9 @@ def parameter_derivative(bvp: PeriodicBVP, F, j: int) -> np.ndarray:
 def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
                 max_steps: int = 40, chord_iter: int = 24, min_fraction: float = 1e-3,
                 linear_solver: str = "auto"):
-    """The orbit at ``param = target`` from the converged ``orbit`` (a PeriodicOrbit) at
-    another value, on the orbit's mesh (see module docstring).
+    """The orbit at ``param = target`` from ``orbit`` (a PeriodicOrbit) at another
+    value, on its mesh (see module docstring); one not converged (``success`` False) is
+    first solved by Newton at its own parameter values.
 
     param: a parameter name or index; tol: the corrector's relative step tolerance (as
     ``solve_periodic``); max_steps: predictor-corrector steps at most; chord_iter: chord
@@ -46,6 +48,12 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
     res = NewtonResult(True, 0, "start", z, 0, orbit.residual_norm)
     try:
         bvp.set_phase_reference(z)
+        if not orbit.success:               # a guess: Newton at the start value first
+            res = bvp.solve(z, tol=tol)
+            if not res.success:
+                return bvp.orbit(res.z, res)
+            z = res.z
+            bvp.set_phase_reference(z)
         F = bvp.factor(z)
     except LINALG_ERRORS as exc:
         return bvp.orbit(z, NewtonResult(False, 3, f"singular start: {exc}", z, 0, np.inf))
@@ -57,8 +65,7 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
         dz = parameter_derivative(bvp, F, j)
         bvp.p[j] = value + trial if trial != target - value else target
         bvp.set_phase_reference(z)
-        r = bvp.solve_chord(F, z + trial * dz, tol=tol, max_iter=chord_iter)
-        r.solver = None
+        r = bvp.solve_refactoring(F, z + trial * dz, tol=tol, max_iter=chord_iter)
         Fn = None
         if r.success:
             try:

@@ -6,6 +6,10 @@ import json
 from dataclasses import asdict, dataclass, fields
 
 LINEAR_SOLVERS = ("auto", "condensed", "partitioned", "splu")
+# the step grows by 1.5 after at most this many corrector iterations: chord (Anderson-
+# accelerated, contracting ~10x per iteration on a stiff gas-film model, which then needs
+# 7-9 for a step of 100 rad/s; with 5 its step never grew) or Newton
+CHORD_FAST, NEWTON_FAST = 8, 3
 
 
 @dataclass(frozen=True)
@@ -26,7 +30,8 @@ class ContinuationSettings:
     stop_on_loss: end the branch at its first unstable point after a stable one (once
         the loss is located);
     chord: correct with chord iterations on the previous point's factorisation first
-        (the step grows after at most 5 corrector iterations, else 3)."""
+        (the step grows after at most ``CHORD_FAST`` corrector iterations, else
+        ``NEWTON_FAST``)."""
     free: str
     ds_min: float = 1e-6
     ds_max: float | None = None
@@ -49,7 +54,7 @@ class ContinuationSettings:
     @property
     def fast_iterations(self) -> int:
         """The step grows by 1.5 after at most this many corrector iterations."""
-        return 5 if self.chord else 3
+        return CHORD_FAST if self.chord else NEWTON_FAST
 
     def attributes(self, orbit, problem, bounds: dict) -> dict:
         """The HDF5 attributes of a branch: these settings (``ds_max`` resolved) plus the
@@ -72,7 +77,7 @@ class ContinuationSettings:
         kw = {k: (v.item() if hasattr(v, "item") else v) for k, v in attrs.items()
               if k in names}
         kw = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in kw.items()}
-        kw["chord"] = int(attrs.get("fast_iterations", 5)) == 5
+        kw["chord"] = int(attrs.get("fast_iterations", CHORD_FAST)) != NEWTON_FAST
         kw["stop_on_loss"] = bool(kw.get("stop_on_loss", False))
         kw["locate"] = bool(kw.get("locate", True))
         return cls(**kw)
