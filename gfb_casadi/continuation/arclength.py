@@ -2,8 +2,8 @@
 
 Tangent predictor; corrector: chord iterations
 with the factorisation made at the last point (which also gives its multipliers and
-tangent), the Jacobian factored again where they stop contracting (up to twice), Newton
-from the predictor if that fails too;
+tangent), the Jacobian factored again where they stop contracting (up to twice), the
+step halved if that fails too (Newton from the predictor without a factorisation);
 adaptive step (grow by 1.5 after at most 8 chord iterations, halve on failure, stop
 below ``ds_min`` with the reason recorded), special points located by secant in
 arclength, optional mesh adaptation every ``adapt_every`` steps, every point appended
@@ -71,8 +71,9 @@ class _Continuation:
     # ------------------------------------------------------------------ steps
     def correct(self, z, t, ds, F=None, start=None):
         """Corrector from (z, t) at arclength ds: chord iterations with the
-        factorisation F (at z, or at a point near the solution) when given, else (or if
-        they fail) Newton, both from ``start`` (default the tangent predictor ``z + ds t``).
+        factorisation F (at z, or at a point near the solution), refactored where they
+        stall (``PeriodicBVP.solve_refactoring``), when F is given, else Newton, both
+        from ``start`` (default the tangent predictor ``z + ds t``).
 
         Returns (NewtonResult, Factorization at the new point or None)."""
         bvp, st = self.bvp, self.settings
@@ -83,7 +84,10 @@ class _Continuation:
         if F is not None:
             res = bvp.solve_refactoring(F, z0, tol=st.tol, max_iter=3 * st.max_iter)
             self.chord_iterations += res.iterations
-        if res is None or not res.success:
+        # Newton from the predictor only without a factorisation: after the chord
+        # iterations and their refactorisations failed, it failed as well near a sharp
+        # fold, at 8 factorisations per failed step, where a halved step succeeds
+        if res is None:
             res = bvp.solve(z0, tol=st.tol, max_iter=st.max_iter)
             self.newton_iterations += res.iterations
         if not res.success:

@@ -115,11 +115,14 @@ def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-
 
     def f(speed):
         return growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=start)
-    b, fb = p[k], f(p[k])
+    # the last stable point first: when it is the located loss itself (growth +-1e-12
+    # there), the first unstable one need not be solved again
     a, fa = p[k - 1], f(p[k - 1])
-    for x, fx in ((b, fb), (a, fa)):
-        if abs(fx) < 1e-9:              # the located loss itself (growth +-1e-12 there)
-            return float(x)
+    if abs(fa) < 1e-9:
+        return float(a)
+    b, fb = p[k], f(p[k])
+    if abs(fb) < 1e-9:
+        return float(b)
     if not fa * fb <= 0 and k >= 2:        # no sign change (or nan): one point lower
         a, fa = p[k - 2], f(p[k - 2])
     if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
