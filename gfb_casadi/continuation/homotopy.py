@@ -25,14 +25,16 @@ def parameter_derivative(bvp: PeriodicBVP, F, j: int) -> np.ndarray:
 
 
 def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
-                max_steps: int = 40, chord_iter: int = 24, min_fraction: float = 1e-3,
+                max_steps: int = 12, chord_iter: int = 24, min_fraction: float = 1e-3,
                 linear_solver: str = "auto"):
     """The orbit at ``param = target`` from ``orbit`` (a PeriodicOrbit) at another
     value, on its mesh (see module docstring); one not converged (``success`` False) is
     first solved by Newton at its own parameter values.
 
     param: a parameter name or index; tol: the corrector's relative step tolerance (as
-    ``solve_periodic``); max_steps: predictor-corrector steps at most; chord_iter: chord
+    ``solve_periodic``); max_steps: predictor-corrector steps at most (a target beyond a
+    fold in the parameter is not reached: 40 steps crept to a fifth of the way on the
+    ring-excited rotor at 570 rad/s); chord_iter: chord
     iterations per step at most; min_fraction: give up when a step falls below this
     fraction of the whole way. Returns a PeriodicOrbit with Floquet multipliers,
     ``success`` False (never an exception) when the target is not reached, with the
