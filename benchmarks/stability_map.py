@@ -1,24 +1,41 @@
 """Wall time of the thesis Fig 4.3.1 stability map with --jobs 1 and --jobs 2, the
 anti-resonance table it gives, and seconds per continuation step of the linear excited
-model and (``--nonlinear``) of the ring-excited nonlinear model, with their state counts.
+model; with ``--nonlinear`` the figures of the ring-excited nonlinear model instead.
 
     python benchmarks/stability_map.py [--case cases/thesis_stability_fig431.yaml]
-                                       [--only map] [--jobs 1 2] [--nonlinear]
+                                       [--only map] [--jobs 1 2]
+    python benchmarks/stability_map.py --nonlinear [--skip-map] [--skip-codegen]
                                        [--nonlinear-case cases/thesis_stability_fig433.yaml]
+                                       [--bifurcation-case cases/thesis_stability_nonlinear.yaml]
+                                       [--map-case cases/thesis_stability_nonlinear.yaml]
 
-Each run writes to a temporary directory (code-generation cache warm after the first).
+``--nonlinear`` prints, as its last line,
+``RESULT step_plain_s=.. step_bifurcation_s=.. first_orbit_s=.. map_s=.. codegen_full_s=..``:
+seconds per plain continuation step (200 states, ntst 12, ncol 4, Floquet included), of
+the step through the first located special point of the branch at Omega_ex 345 rad/s
+(a Neimark-Sacker point, location included), of the first orbit from the static
+equilibrium (fresh process: includes the one-off choice of the linear solver), of
+``gfb run <map-case> --jobs 2``, and of the cold code generation + compilation of the
+rotor on the full 2-D film models into an empty cache (``--skip-map`` /
+``--skip-codegen`` print ``skipped``). Each run writes to a temporary directory.
 
-Measured on the project's 2-core machine (quiet, OPENBLAS_NUM_THREADS=1):
+Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   Fig 4.3.1 map (88 branches, linear, 32 states): --jobs 1 84.9 s, --jobs 2 49.0 s
     (423 s and 199 s before branches stopped at their first loss of stability)
   linear excited model: 0.021 s per continuation step
-  nonlinear ring-excited model (cases/thesis_stability_fig433.yaml, 200 states, ntst 12,
-    ncol 4): 0.40 s per plain step (Floquet by the product), first orbit 29 s including
-    the one-off timing of SuperLU against the condensed LU; since the solver is chosen
-    from the collocation pattern (no timing): 0.50 s per step, first orbit 30.4 s
-    (issue 13; with issue 12's per-point rule SuperLU was chosen: 9.7 s and 612 s); a step through a located
-    Neimark-Sacker point costs more (3.4 s averaged over a 220-state branch crossing
-    one); its 27-branch map takes 456 s with --jobs 2.
+  nonlinear ring-excited model (issue 14), shared with two other sessions (load average
+  3-5: times inflated, before/after run back to back): plain step 0.73 s -> 0.30-0.39 s;
+  step through the Neimark-Sacker point 3.4 s (not located: recorded at the step's end)
+  -> 1.1-2.4 s (located at 2814.74 rad/s); first orbit 30.8 s -> 2.6-5.8 s.
+  Where a plain step goes now: the factorisation at the converged point 0.12 s
+  (partitioned condensation: two film components and a border of 53 states, 17 % of the
+  dense condensation's flops; cyclic elimination 0.03 s of it), 7-9 chord iterations of
+  0.01 s (interval solves bound by reading the LU factors), Floquet 0.03 s, tangent
+  0.01-0.02 s. Before: the dense condensed LU, 0.27-0.35 s per factorisation.
+  The first orbit: the homotopy in delta from the equilibrium takes one step (2-3
+  factorisations); 1.4 s of it is the one-off fill count of the collocation pattern.
+  The bifurcation step: 4-5 corrected trial points (Brent from a quadratic guess), each a
+  factorisation, multipliers and tangent.
 """
 from __future__ import annotations
 
