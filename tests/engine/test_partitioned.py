@@ -1,0 +1,92 @@
+"""The partitioned condensation (continuation/partitioned.py) against a dense solve of the
+assembled collocation matrix and against the dense condensation, on a forced ODE whose
+states split into two groups coupled only through two border states (as two gas films
+through a rotor), and the homotopy (continuation/homotopy.py) against a direct solve."""
+import casadi as ca
+import numpy as np
+import pytest
+
+from gfb_casadi.continuation import OdeProblem, continue_to, floquet, solve_periodic
+from gfb_casadi.continuation.bvp import PeriodicBVP
+from gfb_casadi.continuation.newton import CondensedLU
+from gfb_casadi.continuation.partitioned import PartitionedCondensedLU, find_partition
+
+
+def two_groups(name, p_group=10, seed=4):
+    """y = (group a (p_group), group b (p_group), border (2)); each group a damped,
+    densely coupled linear system with a cubic term, driven by the border state u and
+    by the forcing; the border (u, v) a damped oscillator loaded by both groups' sums.
+    Parameters (amp, w): forcing amplitude, frequency (rad/s); period 2 pi / w."""
+    rng = np.random.default_rng(seed)
+    n = 2 * p_group + 2
+    y, p, t = ca.SX.sym("y", n), ca.SX.sym("p", 2), ca.SX.sym("t")
+    rhs = []
+    for g in range(2):
+        K = -np.eye(p_group) * 2.0 + 0.3 * rng.standard_normal((p_group, p_group))
+        z = y[g * p_group:(g + 1) * p_group]
+        rhs.append(ca.mtimes(ca.DM(K), z) - z ** 3 + 0.5 * y[-2] + p[0] * ca.sin(p[1] * t))
+    u, v = y[-2], y[-1]
+    load = ca.sum1(y[:p_group]) - 0.5 * ca.sum1(y[p_group:2 * p_group])
+    rhs.append(ca.vertcat(v, -4.0 * u - 0.4 * v + 0.2 * load))
+    prob = OdeProblem(ca.vertcat(*rhs), y, p, t=t, period=2 * ca.pi / p[1],
+                      param_names=["amp", "w"], name=name)
+    return prob, n
+
+
+def test_partition_of_two_groups_and_a_border():
+    prob, n = two_groups("part_pattern")
+    bvp = PeriodicBVP(prob, [0.5, 1.3], 6, 3)
+    part = bvp.partition()
+    assert part is not None
+    assert sorted(c.size for c in part.components) == [10, 10]
+    assert set(part.border) == {n - 2, n - 1}
+    assert part.flops * 2 <= part.dense_flops
+
+
+def test_partitioned_condensation_solves_and_condenses_as_the_dense_ones():
+    prob, n = two_groups("part_solve")
+    bvp = PeriodicBVP(prob, [0.5, 1.3], 6, 3)
+    rng = np.random.default_rng(0)
+    Y = 0.3 * rng.standard_normal((bvp.coll.n_points, n))
+    p = np.array([0.5, 1.3])
+    lin = bvp.coll.linearize(Y, None, p)
+    coll = bvp.coll
+    fac = PartitionedCondensedLU(coll.dense_jacobians(lin), lin["period"], coll.basis.L,
+                                 coll.basis.D, coll.h, coll.idx, bvp.partition(),
+                                 lambda x: coll.jacobian_vector(lin, x))
+    dense = CondensedLU(coll.dense_blocks(lin, start_last=True), coll.idx, n)
+    J = lin["J"].toarray()
+    rhs = rng.standard_normal((J.shape[0], 3))
+    ref = np.linalg.solve(J, rhs)
+    assert np.max(np.abs(fac.solve(rhs) - ref)) < 1e-10 * np.max(np.abs(ref))
+    assert np.max(np.abs(fac.solve(rhs[:, 0]) - ref[:, 0])) < 1e-10 * np.max(np.abs(ref))
+    np.testing.assert_allclose(fac.gammas, dense.gammas, rtol=0,
+                               atol=1e-11 * np.max(np.abs(dense.gammas)))
+    mu_p = floquet.multipliers(fac.gammas).values
+    mu_d = floquet.multipliers(dense.gammas).values
+    np.testing.assert_allclose(mu_p, mu_d, atol=1e-11)
+
+
+def test_orbits_with_the_partitioned_and_the_dense_condensation_agree():
+    prob, n = two_groups("part_orbit")
+    params = {"amp": 0.5, "w": 1.3}
+    a = solve_periodic(prob, np.zeros((8, n)), params, ntst=8, ncol=4,
+                       linear_solver="partitioned")
+    b = solve_periodic(prob, np.zeros((8, n)), params, ntst=8, ncol=4,
+                       linear_solver="condensed")
+    assert a.success and b.success
+    np.testing.assert_allclose(a.state, b.state, atol=1e-10)
+    np.testing.assert_allclose(a.multipliers, b.multipliers, atol=1e-10)
+
+
+def test_homotopy_reaches_the_orbit_newton_finds_directly():
+    prob, n = two_groups("part_homotopy")
+    base = solve_periodic(prob, np.zeros((8, n)), {"amp": 0.0, "w": 1.3}, ntst=8, ncol=4)
+    assert base.success and np.max(np.abs(base.state)) < 1e-12
+    moved = continue_to(prob, base, "amp", 0.8)
+    direct = solve_periodic(prob, np.zeros((8, n)), {"amp": 0.8, "w": 1.3}, ntst=8,
+                            ncol=4)
+    assert moved.success and direct.success
+    assert moved.params["amp"] == 0.8
+    np.testing.assert_allclose(moved.state, direct.state, atol=1e-9)
+    np.testing.assert_allclose(moved.multipliers, direct.multipliers, atol=1e-9)
