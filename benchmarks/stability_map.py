@@ -24,9 +24,10 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
     (423 s and 199 s before branches stopped at their first loss of stability)
   linear excited model: 0.021 s per continuation step
   nonlinear ring-excited model (issue 14), shared with two other sessions (load average
-  3-5: times inflated, before/after run back to back): plain step 0.73 s -> 0.30-0.39 s;
-  step through the Neimark-Sacker point 3.4 s (not located: recorded at the step's end)
-  -> 1.1-2.4 s (located at 2814.74 rad/s); first orbit 30.8 s -> 2.6-5.8 s.
+  1.3-4.5: times inflated, before/after run back to back): plain step 0.73-0.74 s ->
+  0.30-0.32 s; step through the Neimark-Sacker point 3.4-5.5 s (not located: recorded
+  at the step's end) -> 2.1-2.3 s (located at 2814.74 rad/s); first orbit 30.8-40.0 s
+  -> 2.3-2.8 s.
   Where a plain step goes now: the factorisation at the converged point 0.12 s
   (partitioned condensation: two film components and a border of 53 states, 17 % of the
   dense condensation's flops; cyclic elimination 0.03 s of it), 7-9 chord iterations of
