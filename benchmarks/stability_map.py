@@ -37,6 +37,12 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   factorisations); 1.4 s of it is the one-off fill count of the collocation pattern.
   The bifurcation step: 4-5 corrected trial points (Brent from a quadratic guess), each a
   factorisation, multipliers and tangent.
+  cases/thesis_stability_nonlinear.yaml --jobs 2: about 35 min -> 1001 s (16.7 min; load
+  1.3-3.3): branches_nonlinear 419 s (its 175 rad/s branch, stop_on_loss off, takes the
+  400 steps of max_steps past a sharp fold at 2698.03 rad/s and back), map_linear 102 s,
+  map_nonlinear 417 s (40 branches; 5 fail at the first orbit, as before: no orbit from
+  the equilibrium at dh/c 0.2 / 570 rad/s and 0.4 / 450-750 rad/s). The cold full-film
+  code generation had not finished after 6 min of gcc (being reworked elsewhere).
 """
 from __future__ import annotations
 
