@@ -1,24 +1,48 @@
 """Wall time of the thesis Fig 4.3.1 stability map with --jobs 1 and --jobs 2, the
 anti-resonance table it gives, and seconds per continuation step of the linear excited
-model and (``--nonlinear``) of the ring-excited nonlinear model, with their state counts.
+model; with ``--nonlinear`` the figures of the ring-excited nonlinear model instead.
 
     python benchmarks/stability_map.py [--case cases/thesis_stability_fig431.yaml]
-                                       [--only map] [--jobs 1 2] [--nonlinear]
+                                       [--only map] [--jobs 1 2]
+    python benchmarks/stability_map.py --nonlinear [--skip-map] [--skip-codegen]
                                        [--nonlinear-case cases/thesis_stability_fig433.yaml]
+                                       [--bifurcation-case cases/thesis_stability_nonlinear.yaml]
+                                       [--map-case cases/thesis_stability_nonlinear.yaml]
 
-Each run writes to a temporary directory (code-generation cache warm after the first).
+``--nonlinear`` prints, as its last line,
+``RESULT step_plain_s=.. step_bifurcation_s=.. first_orbit_s=.. map_s=.. codegen_full_s=..``:
+seconds per plain continuation step (200 states, ntst 12, ncol 4, Floquet included), of
+the step through the first located special point of the branch at Omega_ex 345 rad/s
+(a Neimark-Sacker point, location included), of the first orbit from the static
+equilibrium (fresh process: includes the one-off choice of the linear solver), of
+``gfb run <map-case> --jobs 2``, and of the cold code generation + compilation of the
+rotor on the full 2-D film models into an empty cache (``--skip-map`` /
+``--skip-codegen`` print ``skipped``). Each run writes to a temporary directory.
 
-Measured on the project's 2-core machine (quiet, OPENBLAS_NUM_THREADS=1):
+Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   Fig 4.3.1 map (88 branches, linear, 32 states): --jobs 1 84.9 s, --jobs 2 49.0 s
     (423 s and 199 s before branches stopped at their first loss of stability)
   linear excited model: 0.021 s per continuation step
-  nonlinear ring-excited model (cases/thesis_stability_fig433.yaml, 200 states, ntst 12,
-    ncol 4): 0.40 s per plain step (Floquet by the product), first orbit 29 s including
-    the one-off timing of SuperLU against the condensed LU; since the solver is chosen
-    from the collocation pattern (no timing): 0.50 s per step, first orbit 30.4 s
-    (issue 13; with issue 12's per-point rule SuperLU was chosen: 9.7 s and 612 s); a step through a located
-    Neimark-Sacker point costs more (3.4 s averaged over a 220-state branch crossing
-    one); its 27-branch map takes 456 s with --jobs 2.
+  nonlinear ring-excited model (issue 14), shared with two other sessions (load average
+  1.3-4.5: times inflated, before/after run back to back): plain step 0.73-0.74 s ->
+  0.30-0.32 s; step through the Neimark-Sacker point 3.4-5.5 s (not located: recorded
+  at the step's end) -> 2.1-2.3 s (located at 2814.74 rad/s); first orbit 30.8-40.0 s
+  -> 2.3-2.8 s.
+  Where a plain step goes now: the factorisation at the converged point 0.12 s
+  (partitioned condensation: two film components and a border of 53 states, 17 % of the
+  dense condensation's flops; cyclic elimination 0.03 s of it), 7-9 chord iterations of
+  0.01 s (interval solves bound by reading the LU factors), Floquet 0.03 s, tangent
+  0.01-0.02 s. Before: the dense condensed LU, 0.27-0.35 s per factorisation.
+  The first orbit: the homotopy in delta from the equilibrium takes one step (2-3
+  factorisations); 1.4 s of it is the one-off fill count of the collocation pattern.
+  The bifurcation step: 4-5 corrected trial points (Brent from a quadratic guess), each a
+  factorisation, multipliers and tangent.
+  cases/thesis_stability_nonlinear.yaml --jobs 2: about 35 min -> 1001 s (16.7 min; load
+  1.3-3.3): branches_nonlinear 419 s (its 175 rad/s branch, stop_on_loss off, takes the
+  400 steps of max_steps past a sharp fold at 2698.03 rad/s and back), map_linear 102 s,
+  map_nonlinear 417 s (40 branches; 5 fail at the first orbit, as before: no orbit from
+  the equilibrium at dh/c 0.2 / 570 rad/s and 0.4 / 450-750 rad/s). The cold full-film
+  code generation had not finished after 6 min of gcc (being reworked elsewhere).
 """
 from __future__ import annotations
 
@@ -68,15 +92,9 @@ def step_time(case_path):
     return dt / max(len(r["branch"]) - 1, 1), n_state, len(r["branch"])
 
 
-def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
-    """Seconds per continuation step of the ring-excited nonlinear model (thesis
-    2.5.6-2.5.8: transient Galerkin-reduced GFBs with the foil base moved by the rings,
-    period 2 pi / Omega_ex), ntst 12, ncol 4, Floquet multipliers included, after the
-    first orbit (whose time, with the one-off timing of the two linear solvers, is
-    returned apart). Returns (s/step, n_state, Floquet method, first-orbit s, points)."""
+def _nonlinear_problem(case_path):
+    """(model, problem) of the case's first nonlinear periodic analysis."""
     from gfb_casadi.analysis.periodic import model as pm
-    from gfb_casadi.analysis.periodic.branch import first_orbit
-    from gfb_casadi.continuation import continue_periodic
     from gfb_casadi.run import RunContext
     case = load_case(case_path)
     ctx = RunContext(case, tempfile.gettempdir(), quiet=True)
@@ -84,8 +102,22 @@ def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
                 and a.model == "nonlinear")
     data = pm.nonlinear_model_data(ctx, spec)
     model = pm.build_model(data)
-    prob = pm.problem(model, "forced", data["name"])
+    return model, pm.problem(model, "forced", data["name"])
+
+
+def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
+    """Seconds per continuation step of the ring-excited nonlinear model (thesis
+    2.5.6-2.5.8: transient Galerkin-reduced GFBs with the foil base moved by the rings,
+    period 2 pi / Omega_ex), ntst 12, ncol 4, Floquet multipliers included, after the
+    first orbit (whose time, from the static equilibrium, is returned apart; it includes
+    the one-off choice of the linear solver from the collocation pattern). Returns
+    (s/step, n_state, Floquet method, first-orbit s, points)."""
+    from gfb_casadi.analysis.periodic import model as pm
+    from gfb_casadi.analysis.periodic.branch import first_orbit
+    from gfb_casadi.continuation import continue_periodic
+    model, prob = _nonlinear_problem(case_path)
     guess, period = pm.initial_guess(model, speed, wex)
+    prob.model(12 * 4)                                 # load the compiled library
     t0 = time.perf_counter()
     orbit = first_orbit(prob, model, guess, {"speed": speed, "excitation_frequency": wex,
                                              "delta": delta}, period, 12, 4)
@@ -97,21 +129,105 @@ def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
     return spt, prob.n, orbit.floquet_method, t_first, len(b)
 
 
+def bifurcation_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2,
+                          hi=4500.0):
+    """Seconds of the continuation step that crosses the first Neimark-Sacker (or other
+    special) point of the nonlinear branch at Omega_ex = ``wex``, from the point before
+    it to the point after it, the location included (ntst 12, ncol 4, ds 100 up to 400
+    rad/s, as ``cases/thesis_stability_nonlinear.yaml``). Returns (s, kind, speed of
+    the point in rad/s, plain s per step before it)."""
+    from gfb_casadi.analysis.periodic import model as pm
+    from gfb_casadi.analysis.periodic.branch import first_orbit
+    from gfb_casadi.continuation import continue_periodic
+    model, prob = _nonlinear_problem(case_path)
+    guess, period = pm.initial_guess(model, speed, wex)
+    orbit = first_orbit(prob, model, guess, {"speed": speed, "excitation_frequency": wex,
+                                             "delta": delta}, period, 12, 4)
+    stamps = [time.perf_counter()]
+    b = continue_periodic(prob, orbit, free="speed", ds=100.0, ds_max=400.0,
+                          max_steps=60, bounds={"speed": (speed, hi)}, tol=1e-9,
+                          stop_on_loss=True,
+                          on_point=lambda i, v: stamps.append(time.perf_counter()))
+    if not b.special_points:
+        return float("nan"), "none", float("nan"), float("nan")
+    sp = b.special_points[0]
+    # points: 0 (start, before stamps[0]) .. sp.index - 1, the special point sp.index,
+    # then the point after it; stamps[k] is when point k was recorded (k >= 1)
+    before, after = sp.index - 1, sp.index + 1
+    dt = stamps[after] - stamps[max(before, 0)]
+    plain = (stamps[max(before, 0)] - stamps[0]) / max(before, 1)
+    return dt, sp.kind, sp.parameter, plain
+
+
+_CODEGEN_SNIPPET = """
+import os, sys, time, types
+from gfb_casadi.case import load_case
+from gfb_casadi.case.build import rotor_bearing_system
+from gfb_casadi.run import RunContext
+case = load_case(sys.argv[1])
+ctx = RunContext(case, os.environ["GFB_CASADI_CACHE"], quiet=True)
+spec = types.SimpleNamespace(bearing_model="full", foil_damping_frequency=next(
+    a.foil_damping_frequency for a in case.analyses if getattr(a, "model", "") == "nonlinear"))
+system = rotor_bearing_system(case, ctx.rotor(), ctx.reduced_rotor(), spec)
+t0 = time.perf_counter()
+system.functions
+print(time.perf_counter() - t0, system.n_state)
+"""
+
+
+def codegen_full_time(case_path):
+    """Seconds of the cold generation and compilation of the rotor on the full 2-D film
+    transient GFB models (``bearing_model: full``, the case's film mesh; what
+    ``RotorBearingSystem.functions`` builds: f, df/dy, forces) into an empty
+    code-generation cache (``GFB_CASADI_CACHE`` set to a fresh temporary directory), in
+    a fresh process so that nothing is cached in memory either. Returns (s, n_state)."""
+    import os
+    import subprocess
+    import sys
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, GFB_CASADI_CACHE=cache)
+        out = subprocess.run([sys.executable, "-c", _CODEGEN_SNIPPET, str(case_path)],
+                             env=env, capture_output=True, text=True, check=True)
+    secs, n = out.stdout.split()[-2:]
+    return float(secs), int(n)
+
+
+def nonlinear_map_time(case_path, jobs=2):
+    """Wall seconds of ``gfb run <case> --out <tmp> --jobs <jobs> --quiet`` (the CLI, in
+    a fresh process; code-generation cache as it is)."""
+    import subprocess
+    import sys
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "gfb_casadi", "run", str(case_path),
+                               "--out", tmp, "--jobs", str(jobs), "--quiet"],
+                              capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+    return wall, proc.returncode == 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--case", default=str(ROOT / "cases" / "thesis_stability_fig431.yaml"))
     ap.add_argument("--only", default="map")
     ap.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--nonlinear", action="store_true",
-                    help="also time continuation steps of the nonlinear model (a minute)")
+                    help="time the nonlinear model instead (steps, first orbit, a located "
+                         "bifurcation, the full-film code generation, the nonlinear map); "
+                         "the last line is RESULT ...")
     ap.add_argument("--nonlinear-case",
                     default=str(ROOT / "cases" / "thesis_stability_fig433.yaml"))
+    ap.add_argument("--bifurcation-case",
+                    default=str(ROOT / "cases" / "thesis_stability_nonlinear.yaml"))
+    ap.add_argument("--map-case",
+                    default=str(ROOT / "cases" / "thesis_stability_nonlinear.yaml"))
+    ap.add_argument("--skip-map", action="store_true",
+                    help="with --nonlinear: leave out the nonlinear map (5+ minutes)")
+    ap.add_argument("--skip-codegen", action="store_true",
+                    help="with --nonlinear: leave out the full-film code generation")
     args = ap.parse_args()
     if args.nonlinear:
-        spt, n, how, first, npt = nonlinear_step_time(args.nonlinear_case)
-        print(f"nonlinear ring-excited model: {n} states, {spt:.2f} s per continuation "
-              f"step (ntst 12, ncol 4, Floquet {how}, {npt} points; first orbit "
-              f"{first:.1f} s incl. the one-off linear-solver timing)", flush=True)
+        return nonlinear_main(args)
     case = load_case(args.case)
     spt, n_state, n_point = step_time(args.case)
     print(f"linear excited model: {n_state} states, {spt:.3f} s per continuation step "
@@ -137,6 +253,33 @@ def main():
               f"{table['anti_resonance_band_low'][i]:.1f}-"
               f"{table['anti_resonance_band_high'][i]:.1f} | "
               f"{table['anti_resonance_gain'][i]:.1f} |")
+
+
+def nonlinear_main(args):
+    """The nonlinear figures, then ``RESULT step_plain_s=.. step_bifurcation_s=..
+    first_orbit_s=.. map_s=.. codegen_full_s=..`` as the last line (``skipped`` for a
+    figure left out)."""
+    spt, n, how, first, npt = nonlinear_step_time(args.nonlinear_case)
+    print(f"nonlinear ring-excited model: {n} states, {spt:.3f} s per continuation "
+          f"step (ntst 12, ncol 4, Floquet {how}, {npt} points); first orbit "
+          f"{first:.2f} s", flush=True)
+    bif_s, kind, where, plain = bifurcation_step_time(args.bifurcation_case)
+    print(f"step through the located {kind} point at {where:.6g} rad/s: {bif_s:.3f} s "
+          f"(plain steps before it {plain:.3f} s)", flush=True)
+    cg = "skipped"
+    if not args.skip_codegen:
+        secs, n_full = codegen_full_time(args.map_case)
+        cg = f"{secs:.1f}"
+        print(f"full-film model ({n_full} states): cold code generation + compilation "
+              f"{secs:.1f} s", flush=True)
+    map_s = "skipped"
+    if not args.skip_map:
+        wall, ok = nonlinear_map_time(args.map_case)
+        map_s = f"{wall:.1f}"
+        print(f"{Path(args.map_case).name} --jobs 2: {wall:.1f} s wall "
+              f"({'ok' if ok else 'FAILED'})", flush=True)
+    print(f"RESULT step_plain_s={spt:.3f} step_bifurcation_s={bif_s:.3f} "
+          f"first_orbit_s={first:.2f} map_s={map_s} codegen_full_s={cg}")
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from gfb_casadi import progress
-from gfb_casadi.continuation import continue_periodic, solve_periodic
+from gfb_casadi.continuation import continue_periodic, continue_to, solve_periodic
 from gfb_casadi.continuation.bifurcation import nontrivial
 
 from . import model as pm
@@ -78,10 +78,21 @@ def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
 
 
 def first_orbit(prob, model, guess, params, period, ntst, ncol):
-    """The orbit at ``params`` from the static ``guess``; for the nonlinear model, when
-    that fails, through smaller ring amplitudes (``_amplitude_ramp``)."""
+    """The orbit at ``params`` from the static ``guess``. For the nonlinear model with
+    the rings moving: the unexcited orbit (the equilibrium, ``delta`` 0) carried to
+    ``delta`` by the engine's homotopy (``continuation.continue_to``: the linear
+    response as the first predictor, chord corrections), and, should that fail, Newton
+    from the static guess, then smaller ring amplitudes (``_amplitude_ramp``)."""
+    nonlinear = isinstance(model, pm.NonlinearExcited)
+    if params["delta"] > 0 and nonlinear:
+        base = solve_periodic(prob, guess, dict(params, delta=0.0), period=period,
+                              ntst=ntst, ncol=ncol)
+        if base.success:
+            orbit = continue_to(prob, base, "delta", params["delta"])
+            if orbit.success:
+                return orbit
     orbit = solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
-    if not orbit.success and params["delta"] > 0 and isinstance(model, pm.NonlinearExcited):
+    if not orbit.success and params["delta"] > 0 and nonlinear:
         orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
     return orbit
 
@@ -104,11 +115,14 @@ def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-
 
     def f(speed):
         return growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=start)
-    b, fb = p[k], f(p[k])
+    # the last stable point first: when it is the located loss itself (growth +-1e-12
+    # there), the first unstable one need not be solved again
     a, fa = p[k - 1], f(p[k - 1])
-    for x, fx in ((b, fb), (a, fa)):
-        if abs(fx) < 1e-9:              # the located loss itself (growth +-1e-12 there)
-            return float(x)
+    if abs(fa) < 1e-9:
+        return float(a)
+    b, fb = p[k], f(p[k])
+    if abs(fb) < 1e-9:
+        return float(b)
     if not fa * fb <= 0 and k >= 2:        # no sign change (or nan): one point lower
         a, fa = p[k - 2], f(p[k - 2])
     if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:

@@ -1,0 +1,302 @@
+"""Condensation of the collocation block for ODEs whose states split into weakly
+coupled groups (docs/numerics.md, "Partitioned condensation").
+
+The dense condensation (``newton.CondensedLU``) factors each interval's block of
+interior + end columns, ``m n x m n``, at ``(2/3) (m n)^3`` flops whatever df/dy is. When
+the states split into *components* that interact only through a small set of *border*
+states (a rotor's velocities coupling two gas films that do not see each other; df/dy
+with 7 % nonzeros), each interval's block, ordered component by component and the
+border last, is block-arrowhead::
+
+    [ M_11        M_1B ] [w_1]   [r_1 - C0_1 x]
+    [      M_22   M_2B ] [w_2] = [r_2 - C0_2 x]
+    [ M_B1  M_B2  M_BB ] [w_B]   [r_B - C0_B x]
+
+(w: values at basis points 1..m, x: at point 0). Each ``M_cc`` is factored by LAPACK
+with partial pivoting, then the border's Schur complement
+``S = M_BB - sum_c M_Bc M_cc^-1 M_cB``; the transfer matrix ``Gamma_i`` (values at point
+m per unit start value) follows from one solve per component with the columns of
+``C0_c`` that are not zero. On the 200-state rotor-gas-film model (two films of 84
+states, ncol 4) this is about 5x fewer flops than the dense condensation.
+
+:func:`find_partition` chooses the border from df/dy's pattern alone (so the choice is
+the same on every machine and run): states by decreasing degree in the symmetrised
+pattern, the border the leading k of them that minimises the flop count, components
+smaller than ``MIN_COMPONENT`` moved to the border. ``None`` when nothing beats the
+dense condensation by 2x (a dense df/dy, a chain of modes).
+
+Pivoting does not cross the components: a component block that is singular or
+ill-conditioned (a pivot below ``RCOND_MIN`` times its largest entry) raises
+``PartitionBreakdown``, and the caller factors densely instead.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.linalg import lapack
+from scipy.sparse.csgraph import connected_components
+
+MIN_COMPONENT = 8          # states; smaller components join the border
+RCOND_MIN = 1e-12          # smallest pivot / largest entry; below: PartitionBreakdown
+GAIN_MIN = 2.0             # the partition must need 2x fewer flops than dense
+
+
+class PartitionBreakdown(sla.LinAlgError):
+    """A component block is singular or ill-conditioned: condense densely instead."""
+
+
+@dataclass(frozen=True)
+class StatePartition:
+    """components: state indices (sorted) of each diagonal block; border: the border's
+    state indices (sorted); start_columns[c]: the states of point 0 that the rows of
+    component c depend on (its own and border neighbours); border_columns[c]: the
+    border states that c's rows depend on; border_rows[c]: the border states whose rows
+    depend on c (all sorted); flops: estimated factorisation flops per interval, beside
+    ``dense_flops`` of the dense condensation; pattern: (rows, cols) (nnz,) of
+    df/dy's pattern."""
+    components: tuple
+    border: np.ndarray
+    start_columns: tuple
+    border_columns: tuple
+    border_rows: tuple
+    flops: float
+    dense_flops: float
+    pattern: tuple = ()        # (rows, cols) of df/dy's nonzeros
+
+
+def _cost(comps, p_b, n, m) -> float:
+    """Flops per interval of the partitioned factorisation (LU, solves, Schur update);
+    comps: (p, q, b_cols, b_rows) per component (states, start columns, border columns,
+    border rows)."""
+    mb = m * p_b
+    total = (2.0 / 3.0) * mb ** 3 + 2.0 * mb ** 2 * n
+    for p, q, bc, br in comps:
+        mp, rhs = m * p, m * bc + q
+        total += ((2.0 / 3.0) * mp ** 3 + 2.0 * mp ** 2 * rhs + 2.0 * m * br * mp * rhs
+                  + 2.0 * p * m * bc * n)
+    return total
+
+
+def find_partition(S_rows, S_cols, n: int, m: int) -> StatePartition | None:
+    """The cheapest border/component split of the n states (see module docstring).
+
+    S_rows, S_cols: (nnz,) the pattern of df/dy (row a depends on column b); m: the
+    collocation points per interval. Returns None when the split does not pay.
+    """
+    S = sp.csr_matrix((np.ones(len(S_rows)), (S_rows, S_cols)), shape=(n, n))
+    S.data[:] = 1.0
+    St = sp.csr_matrix(S.T)
+    G = ((S + S.T) > 0).astype(float).tolil()
+    G.setdiag(0)
+    G = sp.csr_matrix(G)
+    G.eliminate_zeros()
+    degree = np.diff(G.indptr)
+    order = np.argsort(-degree, kind="stable")
+    dense = (2.0 / 3.0) * (m * n) ** 3 + 2.0 * (m * n) ** 2 * n
+    best = None
+    for k in range(1, n // 2 + 1):
+        border = np.zeros(n, bool)
+        border[order[:k]] = True
+        rest = np.flatnonzero(~border)
+        _, labels = connected_components(G[rest][:, rest], directed=False)
+        comps = [rest[labels == c] for c in range(labels.max() + 1)]
+        small = [c for c in comps if c.size < MIN_COMPONENT]
+        comps = [c for c in comps if c.size >= MIN_COMPONENT]
+        if not comps or (len(comps) < 2 and not small):
+            continue
+        for c in small:
+            border[c] = True
+        starts, bcols, brows = [], [], []
+        for c in comps:
+            cols = np.unique(S[c].indices)
+            rows = np.unique(St[c].indices)
+            starts.append(np.union1d(c, cols))
+            bcols.append(cols[border[cols]])
+            brows.append(rows[border[rows]])
+        cost = _cost([(c.size, q.size, bc.size, br.size)
+                      for c, q, bc, br in zip(comps, starts, bcols, brows)],
+                     int(border.sum()), n, m)
+        if best is None or cost < best[0]:
+            best = (cost, comps, np.flatnonzero(border), starts, bcols, brows)
+    if best is None or best[0] * GAIN_MIN > dense:
+        return None
+    cost, comps, border, starts, bcols, brows = best
+    return StatePartition(tuple(comps), border, tuple(starts), tuple(bcols), tuple(brows),
+                          float(cost), float(dense),
+                          (np.asarray(S_rows, int), np.asarray(S_cols, int)))
+
+
+def _blocks(A, Dh, W, rows, cols, points):
+    """Sub-block (m |rows|, |points| |cols|) of one interval's block of dR/dY.
+
+    A: (m, n, n) df/dy at the interval's collocation points; Dh: (m, m+1) D / h_i;
+    W: (m, m+1) -T L; rows, cols: state indices; points: basis points j (0..m).
+    Row (k, a): collocation point k, state rows[a]; column (j, b): basis point
+    points[j], state cols[b]; value ``Dh[k, j] [rows[a] == cols[b]] + W[k, j]
+    A[k, rows[a], cols[b]]``.
+    """
+    m = A.shape[0]
+    sub = np.take(np.take(A, rows, axis=1), cols, axis=2)            # (m, R, C)
+    w = np.ascontiguousarray(W[:, points])                            # (m, P)
+    out = sub[:, :, None, :] * w[:, None, :, None]                    # (m, R, P, C)
+    ia, ib = np.nonzero(rows[:, None] == cols[None, :])
+    if ia.size:
+        out[:, ia, :, ib] += Dh[None][:, :, points]
+    return out.reshape(m * len(rows), len(points) * len(cols))
+
+
+def _getrf(a, what):
+    lu, piv, info = lapack.dgetrf(a)
+    if info != 0:
+        raise PartitionBreakdown(f"singular {what}")
+    return lu, piv
+
+
+def _ill_conditioned(lu, block) -> bool:
+    """A pivot of the LU factors below ``RCOND_MIN`` times the block's largest entry
+    (a cheap sign of a near-singular component block)."""
+    return bool(np.min(np.abs(np.diag(lu))) < RCOND_MIN * np.max(np.abs(block)))
+
+
+class PartitionedCondensedLU:
+    """The condensed factorisation of the periodic collocation block for a
+    :class:`StatePartition` (module docstring); the interface of ``CondensedLU``.
+
+    A: (N, m, n, n) df/dy at the collocation points ([i, k, a, b] = df_a/dy_b, model
+    units); period: T (model time); L, D: (m, m+1) basis values and derivatives at the
+    collocation points; h: (N,) interval lengths in tau; idx: (N, m+1) global basis
+    points of each interval; matvec: x -> dR/dY x.
+    Attributes: gammas (N, n, n), ``y_{i+1} = Gamma_i y_i``; reduced (CyclicLU).
+    """
+
+    def __init__(self, A, period, L, D, h, idx, part: StatePartition, matvec):
+        from .newton import CyclicLU
+        N, m, n, _ = A.shape
+        self.N, self.m, self.n, self.part, self._matvec = N, m, n, part, matvec
+        self.idx = idx
+        Dh = D[None, :, :] / h[:, None, None]                          # (N, m, m+1)
+        W = -period * L
+        inner, first = np.arange(1, m + 1), np.array([0])
+        bd = part.border
+        self._A, self._Dh, self._TL = A, Dh, period * L
+        pos = np.full(n, -1)
+        pos[bd] = np.arange(bd.size)                 # state -> position in the border
+        comps = []
+        for c, q, bc, br in zip(part.components, part.start_columns,
+                                part.border_columns, part.border_rows):
+            # border columns / rows of c at points 1..m, in the border block's order
+            cols = (np.arange(m)[:, None] * bd.size + pos[bc][None, :]).ravel()
+            rows = (np.arange(m)[:, None] * bd.size + pos[br][None, :]).ravel()
+            comps.append({"s": c, "q": q, "bc": bc, "br": br, "bcols": cols,
+                          "brows": rows, "MBc": np.empty((N, rows.size, m * c.size))})
+        pb = bd.size
+        gammas = np.empty((N, n, n))
+        self._lu_c = [[None] * N for _ in comps]
+        self._Y = [np.empty((N, m * c["s"].size, c["bcols"].size)) for c in comps]
+        self._lu_S = [None] * N
+        for i in range(N):
+            Ai, Di = A[i], Dh[i]
+            S = _blocks(Ai, Di, W, bd, bd, inner)                     # (m pB, m pB)
+            RB = _blocks(Ai, Di, W, bd, np.arange(n), first)          # (m pB, n)
+            Zs = []
+            for ci, c in enumerate(comps):
+                Mcc = _blocks(Ai, Di, W, c["s"], c["s"], inner)
+                lu, piv = _getrf(Mcc, f"component block {ci} in interval {i}")
+                if _ill_conditioned(lu, Mcc):
+                    raise PartitionBreakdown(f"ill-conditioned component block {ci} "
+                                             f"in interval {i}")
+                self._lu_c[ci][i] = (lu, piv)
+                rhs = np.hstack([_blocks(Ai, Di, W, c["s"], c["bc"], inner),
+                                 _blocks(Ai, Di, W, c["s"], c["q"], first)])
+                MBc = c["MBc"][i]
+                MBc[...] = _blocks(Ai, Di, W, c["br"], c["s"], inner)
+                YZ, _ = lapack.dgetrs(lu, piv, rhs)
+                nb = c["bcols"].size
+                Y, Z = YZ[:, :nb], YZ[:, nb:]                         # (m p, .), (m p, |q|)
+                self._Y[ci][i] = Y
+                upd = MBc @ YZ                                # (m |br|, nb + |q|)
+                S[np.ix_(c["brows"], c["bcols"])] -= upd[:, :nb]
+                RB[np.ix_(c["brows"], c["q"])] -= upd[:, nb:]
+                Zs.append(Z)
+            luS = _getrf(S, f"border block in interval {i}")
+            self._lu_S[i] = luS
+            XB, _ = lapack.dgetrs(luS[0], luS[1], RB)
+            XB = -XB                                                  # (m pB, n)
+            gammas[i][bd] = XB[-pb:]
+            for ci, c in enumerate(comps):
+                p = c["s"].size
+                end = -(self._Y[ci][i][-p:] @ XB[c["bcols"]])         # (p, n)
+                end[:, c["q"]] -= Zs[ci][-p:]
+                gammas[i][c["s"]] = end
+        flat = np.arange(m)[:, None] * n                               # point offsets
+        self._rows_B = (flat + bd[None, :]).ravel()
+        self._comps = [{"rows": (flat + c["s"][None, :]).ravel(), "MBc": c["MBc"],
+                        "bcols": c["bcols"], "brows": c["brows"]} for c in comps]
+        # df/dy at every collocation point as one sparse (N m n, N n) matrix
+        pr, pc = part.pattern
+        ii, kk, jj = np.meshgrid(np.arange(N), np.arange(m), np.arange(pr.size),
+                                 indexing="ij")
+        self._A_sparse = sp.csr_matrix(
+            (A[:, :, pr, pc].ravel(), (((ii * m + kk) * n + pr[jj]).ravel(),
+                                       (ii * n + pc[jj]).ravel())), shape=(N * m * n, N * n))
+        self.gammas = gammas
+        self.reduced = CyclicLU(gammas)
+
+    def _solve_intervals(self, R):
+        """Values at basis points 1..m of every interval with start value 0.
+
+        R: (N, m n, k) right-hand sides at the collocation points (row k n + a:
+        point k, state a). Returns (N, m n, k), row (j - 1) n + b: basis point j,
+        state b. Gathers and products are batched over the intervals; the LAPACK
+        solves run per interval."""
+        N = self.N
+        k = R.shape[2]
+        out = np.empty_like(R)
+        rB = np.take(R, self._rows_B, axis=1)                         # (N, m pB, k)
+        us = []
+        for ci, c in enumerate(self._comps):
+            Rc = np.take(R, c["rows"], axis=1)
+            u = np.empty_like(Rc)
+            for i in range(N):
+                lu, piv = self._lu_c[ci][i]
+                u[i], _ = lapack.dgetrs(lu, piv, Rc[i])
+            rB[:, c["brows"]] -= np.matmul(c["MBc"], u)
+            us.append(u)
+        wB = np.empty_like(rB)
+        for i in range(N):
+            wB[i], _ = lapack.dgetrs(self._lu_S[i][0], self._lu_S[i][1], rB[i])
+        out[:, self._rows_B] = wB
+        for ci, c in enumerate(self._comps):
+            us[ci] -= np.matmul(self._Y[ci], wB[:, c["bcols"]])
+            out[:, c["rows"]] = us[ci]
+        return out
+
+    def _start_product(self, x):
+        """C0_i x_i (N, m n, k) for start values x (N, n, k): the point-0 columns,
+        ``Dh[i, k, 0] x_i - T L[k, 0] A_ik x_i`` (A_ik x_i by the sparse pattern)."""
+        N, m, n = self.N, self.m, self.n
+        k = x.shape[2]
+        Ax = (self._A_sparse @ x.reshape(N * n, k)).reshape(N, m, n, k)
+        out = self._Dh[:, :, 0, None, None] * x[:, None] - self._TL[None, :, 0, None, None] * Ax
+        return out.reshape(N, m * n, k)
+
+    def solve(self, r):
+        r = np.asarray(r, float)
+        vec = r.ndim == 1
+        N, m, n = self.N, self.m, self.n
+        R = r.reshape(N, m * n, -1)
+        k = R.shape[2]
+        g = self._solve_intervals(R)[:, (m - 1) * n:]                 # (N, n, k)
+        x0 = self.reduced.solve(g)                                    # (N, n, k)
+        W = np.empty((N, m * n, k))
+        W[:, :n] = x0
+        W[:, n:] = self._solve_intervals(R - self._start_product(x0))[:, :(m - 1) * n]
+        if vec:
+            return W.reshape(-1)
+        return W.reshape(N * m * n, k)
+
+    def matvec(self, x):
+        return self._matvec(x)
