@@ -253,7 +253,6 @@ class PartitionedCondensedLU:
         state b. Gathers and products are batched over the intervals; the LAPACK
         solves run per interval."""
         N = self.N
-        k = R.shape[2]
         out = np.empty_like(R)
         rB = np.take(R, self._rows_B, axis=1)                         # (N, m pB, k)
         us = []

@@ -4,12 +4,11 @@ states split into two groups coupled only through two border states (as two gas 
 through a rotor), and the homotopy (continuation/homotopy.py) against a direct solve."""
 import casadi as ca
 import numpy as np
-import pytest
 
 from gfb_casadi.continuation import OdeProblem, continue_to, floquet, solve_periodic
 from gfb_casadi.continuation.bvp import PeriodicBVP
 from gfb_casadi.continuation.newton import CondensedLU
-from gfb_casadi.continuation.partitioned import PartitionedCondensedLU, find_partition
+from gfb_casadi.continuation.partitioned import PartitionedCondensedLU
 
 
 def two_groups(name, p_group=10, seed=4):
