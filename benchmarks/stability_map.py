@@ -192,15 +192,17 @@ def codegen_full_time(case_path):
     return float(secs), int(n)
 
 
-def nonlinear_map_time(case_path, jobs=2):
+def nonlinear_map_time(case_path, jobs=2, keep=None):
     """Wall seconds of ``gfb run <case> --out <tmp> --jobs <jobs> --quiet`` (the CLI, in
-    a fresh process; code-generation cache as it is)."""
+    a fresh process; code-generation cache as it is); ``keep``: write into that
+    directory instead of a temporary one (to read the map afterwards)."""
     import subprocess
     import sys
     with tempfile.TemporaryDirectory() as tmp:
+        out = keep or tmp
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-m", "gfb_casadi", "run", str(case_path),
-                               "--out", tmp, "--jobs", str(jobs), "--quiet"],
+                               "--out", out, "--jobs", str(jobs), "--quiet"],
                               capture_output=True, text=True)
         wall = time.perf_counter() - t0
     return wall, proc.returncode == 0
@@ -223,6 +225,8 @@ def main():
                     default=str(ROOT / "cases" / "thesis_stability_nonlinear.yaml"))
     ap.add_argument("--skip-map", action="store_true",
                     help="with --nonlinear: leave out the nonlinear map (5+ minutes)")
+    ap.add_argument("--map-out", default=None,
+                    help="with --nonlinear: keep the map's result file in this directory")
     ap.add_argument("--skip-codegen", action="store_true",
                     help="with --nonlinear: leave out the full-film code generation")
     args = ap.parse_args()
@@ -274,7 +278,7 @@ def nonlinear_main(args):
               f"{secs:.1f} s", flush=True)
     map_s = "skipped"
     if not args.skip_map:
-        wall, ok = nonlinear_map_time(args.map_case)
+        wall, ok = nonlinear_map_time(args.map_case, keep=args.map_out)
         map_s = f"{wall:.1f}"
         print(f"{Path(args.map_case).name} --jobs 2: {wall:.1f} s wall "
               f"({'ok' if ok else 'FAILED'})", flush=True)
