@@ -43,6 +43,12 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   map_nonlinear 417 s (40 branches; 5 fail at the first orbit, as before: no orbit from
   the equilibrium at dh/c 0.2 / 570 rad/s and 0.4 / 450-750 rad/s). The cold full-film
   code generation had not finished after 6 min of gcc (being reworked elsewhere).
+  After the merge with the mapped full-film model (one run, other sessions mostly idle):
+  RESULT step_plain_s=0.258 step_bifurcation_s=1.676 first_orbit_s=1.95 map_s=911.1
+  codegen_full_s=8.4 against the targets 0.15, 0.5, 5, 300 and 60 s: the first orbit and
+  the code generation are met, the step, the bifurcation step and the map are not (see
+  above for where their time goes; benchmarks/codegen_full.py gives the code
+  generation's phases).
 """
 from __future__ import annotations
 
