@@ -32,6 +32,7 @@ import numpy as np  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.transient import best_time  # noqa: E402  (best-of timing, shared)
 from gfb_casadi import codegen  # noqa: E402
 from gfb_casadi.case import load_case  # noqa: E402
 from gfb_casadi.run import RunContext  # noqa: E402
@@ -99,16 +100,6 @@ def phases(system, funs, clock, directory):
     return {f.name(): ca.external(f.name(), str(lib)) for f in funs}
 
 
-def best_time(fun, repeat=5, number=3):
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fun()
-        best = min(best, (time.perf_counter() - t0) / number)
-    return best
-
-
 def summed(fun, n_map):
     """``fun(t, y, p)`` mapped over ``n_map`` points with every output summed inside
     CasADi: the time is the generated code's, not the conversion of the outputs."""
@@ -130,7 +121,8 @@ def evaluation(system, functions, n_map=100):
     Y = np.repeat(y[:, None], n_map, axis=1)
     t = np.zeros((1, n_map))
     fm, jm = summed(functions[f"{nm}_f"], n_map), summed(functions[f"{nm}_jac"], n_map)
-    return (best_time(lambda: fm(t, Y, p), 25) / n_map, best_time(lambda: jm(t, Y, p), 25) / n_map)
+    return (best_time(lambda: fm(t, Y, p), 25, 3) / n_map,
+            best_time(lambda: jm(t, Y, p), 25, 3) / n_map)
 
 
 def report_evaluation(system, functions):
