@@ -151,20 +151,37 @@ class Harmonics:
 
 
 # --------------------------------------------------------------------------- system
+def frequency_spec(spec):
+    """One frequency as given (a number, a parameter name, or (name, factor)) -> a float
+    or a (name, factor) pair."""
+    if isinstance(spec, str):
+        return (spec, 1.0)
+    if isinstance(spec, (tuple, list)):
+        if len(spec) != 2 or not isinstance(spec[0], str):
+            raise ValueError(f"a frequency (name, factor) pair, got {spec!r}")
+        return (spec[0], float(spec[1]))
+    return float(spec)
+
+
 class TorusSystem:
     """The real harmonic-balance residual and Jacobian of one problem and basis.
 
-    frequencies: (w1, w2), each a number (rad/s) or a parameter name (the frequency is
-    that parameter). Unknowns x: (n_real, n) real coefficients (see Harmonics).
+    frequencies: (w1, w2), each a number (rad/s), a parameter name (the frequency is
+    that parameter) or a pair (parameter name, factor): the frequency is factor times
+    that parameter (e.g. a problem in a scaled time tau = t / t_ref whose parameter is
+    in rad/s: factor t_ref). Unknowns x: (n_real, n) real coefficients (see Harmonics).
     """
 
     def __init__(self, problem, basis: Harmonics, frequencies):
         if problem.phases is None:
             raise ValueError("solve_torus needs an OdeProblem built with phases=")
         self.problem, self.basis = problem, basis
-        self.freq_spec = tuple(frequencies)
+        self.freq_spec = tuple(frequency_spec(f) for f in frequencies)
         if len(self.freq_spec) != 2:
             raise ValueError("frequencies: (w1, w2)")
+        for spec in self.freq_spec:
+            if not isinstance(spec, float):
+                problem.param_index(spec[0])          # an unknown name fails here
         self.model = problem.model(basis.theta.shape[0])
         sp_y = self.model["sp_y"]
         self.rows = np.array(sp_y.get_triplet()[0], int)
@@ -174,12 +191,13 @@ class TorusSystem:
         """(w (2,) rad/s, dw/dp (2, n_p))."""
         w, dw = np.zeros(2), np.zeros((2, self.problem.n_p))
         for i, spec in enumerate(self.freq_spec):
-            if isinstance(spec, str):
-                j = self.problem.param_index(spec)
-                w[i], dw[i, j] = p[j], 1.0
+            if isinstance(spec, float):
+                w[i] = spec
             else:
-                w[i] = float(spec)
+                j = self.problem.param_index(spec[0])
+                w[i], dw[i, j] = spec[1] * p[j], spec[1]
         return w, dw
+
 
     def grid_state(self, x) -> np.ndarray:
         """u on the grid (N1 * N2, n)."""
@@ -268,7 +286,7 @@ class TorusSolution:
 
     coefficients: (2 h1 + 1, 2 h2 + 1, n) complex c[k1 + h1, k2 + h2] with
     u = sum c exp(i (k1 theta1 + k2 theta2)) (c[-k] = conj(c[k])), state units;
-    frequencies: (w1, w2) rad/s; frequency_spec: as given (numbers or parameter names);
+    frequencies: (w1, w2) rad/s; frequency_spec: numbers or (parameter name, factor);
     harmonics (h1, h2); grid (N1, N2); params {name: value}; residual_norm: max-norm of
     the last residual; relative_residual: against the terms that cancel in it.
     """
@@ -365,7 +383,7 @@ def solve_torus(problem, params, frequencies, harmonics=(5, 5), guess=None, grid
     """The invariant torus of ``problem`` (built with ``phases=``) near ``guess``.
 
     params: {name: value} or (n_p,); frequencies: (w1, w2) rad/s, each a number or a
-    parameter name; harmonics: (h1, h2); grid: (N1, N2) phase grid (default 4 h + 1);
+    parameter name or (parameter name, factor); harmonics: (h1, h2); grid: (N1, N2) phase grid (default 4 h + 1);
     guess: None (zero), a TorusSolution, real coefficients or a callable
     u(theta1, theta2) -> (..., n); tol: Newton step test (relative); stability: compute
     ``TorusStability`` (``section_points`` theta1 points, see ``torus_stability``).

@@ -231,14 +231,16 @@ def _point(torus: TorusSolution, free, t, ds, s) -> dict:
 
 def continue_torus(problem, torus: TorusSolution, free, ds=0.01, max_steps=50,
                    bounds=None, path=None, ds_min=1e-6, ds_max=None, tol=1e-10,
-                   max_iter=8, locate=True, section_points=None, progress=None):
+                   max_iter=8, locate=True, section_points=None, progress=None,
+                   on_point=None):
     """Continue the invariant ``torus`` of ``problem`` in parameter ``free``.
 
     ds: first step (its sign sets the direction of the free parameter); max_steps: the
     most points after the first; bounds: {name: (lo, hi)}; path: HDF5 file path or
     h5py Group (the analysis group) to append every point to; ds_max default 10 |ds|;
     locate: locate sign changes of the leading exponent and of dp/ds by secant; progress:
-    callable(str). The torus's harmonics, grid and frequency spec are kept (a frequency
+    callable(str); on_point: callable(index, torus, point) after each point is recorded
+    (point: the dict of the HDF5 fields; index from 0, the starting torus). The torus's harmonics, grid and frequency spec are kept (a frequency
     given as a parameter name follows that parameter). Returns a TorusBranch whose
     ``stop_reason`` says why it ended.
     """
@@ -261,7 +263,7 @@ def continue_torus(problem, torus: TorusSolution, free, ds=0.01, max_steps=50,
         torus = cont.torus(z, torus.newton_iterations)
     n = problem.n
     attrs = {"free": free_name, "harmonics": list(torus.harmonics), "grid": list(torus.grid),
-             "frequency_spec": json.dumps([str(f) if isinstance(f, str) else float(f)
+             "frequency_spec": json.dumps([list(f) if isinstance(f, tuple) else float(f)
                                            for f in torus.frequency_spec]),
              "bounds": json.dumps(bounds), "tol": tol}
     h1, h2 = torus.harmonics
@@ -286,7 +288,10 @@ def continue_torus(problem, torus: TorusSolution, free, ds=0.01, max_steps=50,
             branch.points[key].append(value)
         if writer is not None:
             writer.append(pt)
-        return len(branch.points["parameter"]) - 1
+        index = len(branch.points["parameter"]) - 1
+        if on_point is not None:
+            on_point(index, tor, pt)
+        return index
 
     def special(kind, index, tor):
         spt = TorusSpecialPoint(kind, index, float(tor.params[free_name]),
