@@ -37,6 +37,7 @@ RUNNERS = {
     "transient": "gfb_casadi.analysis.transient:run_transient",
     "continuation": "gfb_casadi.analysis.periodic.runner:run_continuation",
     "stability_map": "gfb_casadi.analysis.periodic.runner:run_stability_map",
+    "quasi_periodic": "gfb_casadi.analysis.quasi_periodic.runner:run_quasi_periodic",
 }
 
 

@@ -9,7 +9,6 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
-from .problem import scatter_dense
 
 TWO_PI = 2.0 * np.pi
 
@@ -45,11 +44,15 @@ def section_fundamental(problem, torus, theta1, rtol=1e-11, atol=1e-13):
     p = problem.param_vector(torus.params)
     theta1 = np.asarray(theta1, float)
 
+    sp_y = model["sp_y"]
+    rows, cols = (np.array(i, dtype=int) for i in sp_y.get_triplet())
+    J = np.zeros((Ns, n, n))
+
     def rhs(t, z):
         th = np.column_stack([theta1 + w1 * t, np.full(Ns, w2 * t)])
         y = torus.evaluate(th[:, 0], th[:, 1])
         jy = model["jac"](th, y, p)[1]
-        J = scatter_dense(jy, model["sp_y"], Ns)
+        J[:, rows, cols] = jy.reshape(Ns, -1)          # scatter_dense, triplets kept
         return (J @ z.reshape(Ns, n, n)).ravel()
 
     z0 = np.broadcast_to(np.eye(n), (Ns, n, n)).ravel()

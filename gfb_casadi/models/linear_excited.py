@@ -120,8 +120,9 @@ class LinearExcitedRotor:
             Cb += Tb.T @ (C0 * fc) @ Tb
         return Kb, Cb
 
-    def _rhs(self, y, p, s, c):
-        """dy/dtau (2n,) of the rotor states for modulation phase (s, c)."""
+    def _rhs(self, y, p, s, c, extra=None):
+        """dy/dtau (2n,) of the rotor states for modulation phase (s, c); extra: an
+        added generalised force (n,) N (SX), e.g. the unbalance."""
         n, L, tr = self.n, self.length_scale, self.time_scale
         speed, delta = p[0], p[2]
         M, K, C, G = (np.asarray(getattr(self.rotor, a), float) for a in ("M", "K", "C", "G"))
@@ -130,6 +131,8 @@ class LinearExcitedRotor:
         force = ca.DM(self.static_load * tr ** 2 / L) \
             - (ca.DM(K) + Kb) @ x * tr ** 2 \
             - (ca.DM(C) + speed * ca.DM(G) + Cb) @ v * tr
+        if extra is not None:
+            force = force + extra * (tr ** 2 / L)
         return ca.vertcat(v, ca.DM(np.linalg.inv(M)) @ force)
 
     def forced(self) -> dict:
@@ -153,6 +156,33 @@ class LinearExcitedRotor:
         rhs = ca.vertcat(self._rhs(y[:2 * self.n], p, xs, xc), ds, dc)
         return {"y": y, "p": p, "rhs": rhs, "state_names": self.state_names(True),
                 "param_names": list(PARAM_NAMES)}
+
+    def phases(self, unbalance=None) -> dict:
+        """Quasi-periodic form: {theta1, theta2, y, p, rhs, state_names, param_names}.
+
+        theta1: the unbalance phase (Omega t), theta2: the modulation phase (Omega_ex t);
+        unbalance: (n,) complex generalised unbalance per unit speed squared (kg m,
+        ``T^T modal.unbalance_force``), the force ``Omega^2 Re(f exp(i theta1))`` N;
+        None: none. In the model's time tau the phases turn at Omega t_ref and
+        Omega_ex t_ref."""
+        th1, th2 = ca.SX.sym("theta1"), ca.SX.sym("theta2")
+        y = ca.SX.sym("y", 2 * self.n)
+        p = ca.SX.sym("p", 3)
+        extra = None
+        if unbalance is not None:
+            f = np.asarray(unbalance, complex).ravel()
+            extra = p[0] ** 2 * (ca.DM(f.real) * ca.cos(th1) - ca.DM(f.imag) * ca.sin(th1))
+        rhs = self._rhs(y, p, ca.sin(th2), ca.cos(th2), extra)
+        return {"theta1": th1, "theta2": th2, "y": y, "p": p, "rhs": rhs,
+                "state_names": self.state_names(), "param_names": list(PARAM_NAMES)}
+
+    def bearing_matrices(self) -> ca.Function:
+        """CasADi Function (speed rad/s, s, c, delta) -> (K_b, C_b) (n, n) SI: the
+        generalised bearing stiffness and damping at modulation phase (s, c) =
+        (sin, cos)(Omega_ex t)."""
+        sym = [ca.SX.sym(k) for k in ("speed", "s", "c", "delta")]
+        Kb, Cb = self._bearing_matrices(*sym)
+        return ca.Function("bearing_matrices", sym, [Kb, Cb])
 
     def static_state(self, speed) -> np.ndarray:
         """(2n,) state of the unexcited static deflection under the load at ``speed``."""

@@ -198,7 +198,8 @@ class RotorBearingSystem:
         return y
 
     # ---- model ------------------------------------------------------------------------
-    def expressions(self, t, y, p, phase=None, external=None, folded=False):
+    def expressions(self, t, y, p, phase=None, external=None, folded=False,
+                    unbalance_phase=None):
         """Right-hand side ``dy/dtau`` (SX/MX, n_state) and the bearing forces (SI,
         (2 * n_bearing,)) for dimensionless time ``t``, state ``y``, parameters ``p``.
         ``phase``: ``(s, c)`` of the ring excitation; default
@@ -209,7 +210,9 @@ class RotorBearingSystem:
         (the mapped full-film path, :attr:`functions`). ``folded``: the acceleration as
         ``M^-1 F - (M^-1 K) x - (M^-1 C) v - Obar (M^-1 G) v`` with the constant products
         taken in numpy (the same to rounding; its Jacobian in v then costs O(n^2)
-        operations instead of O(n^3); the flat graph keeps the former order)."""
+        operations instead of O(n^3); the flat graph keeps the former order).
+        ``unbalance_phase``: the unbalance angle phi (rad, SX) in place of
+        ``omega_bar t + accel_bar t^2 / 2`` (a quasi-periodic form: phi a phase symbol)."""
         c, lam, F0, n = self.length_scale, self.time_scale, self.force_scale, self.n
         M, K, C, G = (np.asarray(getattr(self.rotor, a), float) for a in ("M", "K", "C", "G"))
         Mb, Kb = M * c * lam ** 2 / F0, K * c / F0
@@ -220,7 +223,7 @@ class RotorBearingSystem:
         speed = lam * ob                                           # rad/s
         Fbar = ca.DM(self.static_load / F0) * p[3]
         # unbalance
-        phi = p[0] * t + 0.5 * p[1] * t ** 2
+        phi = p[0] * t + 0.5 * p[1] * t ** 2 if unbalance_phase is None else unbalance_phase
         for u in self.unbalances:
             a = u.mass_eccentricity * lam ** 2 / F0
             ph = phi + u.phase

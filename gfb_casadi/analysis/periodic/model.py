@@ -295,7 +295,8 @@ class NonlinearExcited:
     def _build(data):
         from gfb_casadi.models.bearings.foil.transient import TransientGFB
         from gfb_casadi.models.bearings.foil.ring import Ring
-        from gfb_casadi.models.system import FoilBearing, LinearBearing, RotorBearingSystem
+        from gfb_casadi.models.system import (FoilBearing, LinearBearing,
+                                              RotorBearingSystem, Unbalance)
         bearings = []
         for b in data["bearings"]:
             if b["type"] == "foil":
@@ -310,6 +311,8 @@ class NonlinearExcited:
                 bearings.append(LinearBearing(b["name"], b["node"], b["stiffness"],
                                               b["damping"], b["speeds"]))
         return RotorBearingSystem(rotor_of(data), bearings, static_load=data["static_load"],
+                                  unbalances=[Unbalance(*u) for u in
+                                              data.get("unbalances", ())],
                                   foil_damping_frequency=data["foil_damping_frequency"],
                                   name=data["name"])
 

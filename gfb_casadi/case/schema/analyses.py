@@ -481,11 +481,14 @@ class StabilityMapSpec(ContinuationSpec):
                                   le=MAX_STEPS)
 
 
+from .quasi_periodic import QuasiPeriodicSpec  # noqa: E402  (it extends the above)
+
 ANALYSIS_SPECS = {"modal": ModalSpec, "campbell": CampbellSpec, "unbalance": UnbalanceSpec,
                   "coefficients": CoefficientsSpec,
                   "coefficients_excited": CoefficientsExcitedSpec,
                   "equilibrium": EquilibriumSpec, "transient": TransientSpec,
-                  "continuation": ContinuationSpec, "stability_map": StabilityMapSpec}
+                  "continuation": ContinuationSpec, "stability_map": StabilityMapSpec,
+                  "quasi_periodic": QuasiPeriodicSpec}
 ANALYSIS_TYPES = tuple(ANALYSIS_SPECS)
 BEARING_ANALYSES = ("coefficients", "coefficients_excited")
 ROTOR_ANALYSES = tuple(t for t in ANALYSIS_TYPES if t not in BEARING_ANALYSES)
