@@ -89,6 +89,9 @@ class OdeProblem:
         # Floquet multipliers are computed to 1e-8 relative above this modulus (0: all;
         # floquet.multipliers); a problem with strongly damped modes may set e.g. 1e-6
         self.floquet_floor = 0.0
+        # torus stability (torus_stability): {} (DOP853) or {"method": "radau",
+        # "max_step": h} (fixed L-stable implicit steps of at most h, for stiff problems)
+        self.torus_stability_options: dict = {}
         self._models: dict[int, dict] = {}
         self._point = None
         if self.forced:

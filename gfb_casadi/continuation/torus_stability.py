@@ -62,6 +62,49 @@ def section_fundamental(problem, torus, theta1, rtol=1e-11, atol=1e-13):
     return sol.y[:, -1].reshape(Ns, n, n)
 
 
+# Radau IIA, two stages (order 3, L-stable): nodes, coefficients (its weights are the
+# last row: stiffly accurate)
+RADAU_C = np.array([1.0 / 3.0, 1.0])
+RADAU_A = np.array([[5.0 / 12.0, -1.0 / 12.0], [3.0 / 4.0, 1.0 / 4.0]])
+
+
+def section_fundamental_radau(problem, torus, theta1, max_step):
+    """Phi (Ns, n, n) as ``section_fundamental``, by fixed steps of Radau IIA (two
+    stages, order 3, L-stable) of at most ``max_step`` (the problem's time unit): for
+    stiff problems (a gas film), where an explicit method's step is bounded by the
+    fastest decaying mode rather than by accuracy. Each step solves the (2n, 2n) stage
+    system of every section point (numpy, batched LU). Its damping of an oscillating
+    mode of frequency w per step h: |R(i h w)| = 1 - (h w)^4 / 72 + O((h w)^6), i.e. an
+    exponent bias of about -(h w)^4 / (72 h) (docs/numerics.md)."""
+    w1, w2 = torus.frequencies
+    n, Ns = problem.n, len(theta1)
+    T2 = TWO_PI / w2
+    steps = max(1, int(np.ceil(T2 / float(max_step))))
+    h = T2 / steps
+    model = problem.model(2 * Ns)
+    rows, cols = (np.array(i, dtype=int) for i in model["sp_y"].get_triplet())
+    p = problem.param_vector(torus.params)
+    theta1 = np.asarray(theta1, float)
+    Phi = np.broadcast_to(np.eye(n), (Ns, n, n)).copy()
+    J = np.zeros((2 * Ns, n, n))
+    eye = np.eye(n)
+    for k in range(steps):
+        t = k * h + h * RADAU_C                              # the two stage times
+        th = np.column_stack([np.concatenate([theta1 + w1 * t[0], theta1 + w1 * t[1]]),
+                              np.repeat(w2 * t, Ns)])
+        y = torus.evaluate(th[:, 0], th[:, 1])
+        J[:, rows, cols] = model["jac"](th, y, p)[1].reshape(2 * Ns, -1)
+        J1, J2 = J[:Ns], J[Ns:]
+        A = np.empty((Ns, 2 * n, 2 * n))
+        A[:, :n, :n] = eye - h * RADAU_A[0, 0] * J1
+        A[:, :n, n:] = -h * RADAU_A[0, 1] * J1
+        A[:, n:, :n] = -h * RADAU_A[1, 0] * J2
+        A[:, n:, n:] = eye - h * RADAU_A[1, 1] * J2
+        K = np.linalg.solve(A, np.concatenate([J1 @ Phi, J2 @ Phi], axis=1))
+        Phi = Phi + h * (RADAU_A[1, 0] * K[:, :n] + RADAU_A[1, 1] * K[:, n:])
+    return Phi
+
+
 def shift_matrix(Ns: int, rho: float) -> np.ndarray:
     """(Ns, Ns) real: grid values of v -> grid values of v(theta - rho), trigonometric
     interpolation on Ns (odd) equispaced points of [0, 2 pi)."""
@@ -73,6 +116,9 @@ def shift_matrix(Ns: int, rho: float) -> np.ndarray:
 def torus_stability(problem, torus, section_points=None) -> TorusStability:
     """Spectrum of the linearised stroboscopic map on the invariant circle theta2 = 0.
 
+    The fundamental matrices come from DOP853 (``section_fundamental``), or with the
+    problem's ``torus_stability_options = {"method": "radau", "max_step": h}`` from
+    fixed Radau IIA steps (``section_fundamental_radau``, for stiff problems).
     section_points: Ns theta1 points (made odd; default max(9, 3 (2 h1 + 1)), so that
     the eigenvectors of the 2 h1 + 1 harmonics of the torus times the circle modes are
     resolved). See the module docstring for the operator and the resolved eigenvalues.
@@ -86,7 +132,11 @@ def torus_stability(problem, torus, section_points=None) -> TorusStability:
     w1, w2 = torus.frequencies
     T2 = TWO_PI / w2
     theta1 = TWO_PI * np.arange(Ns) / Ns
-    Phi = section_fundamental(problem, torus, theta1)
+    options = dict(getattr(problem, "torus_stability_options", {}) or {})
+    if options.get("method", "dop853") == "radau":
+        Phi = section_fundamental_radau(problem, torus, theta1, options["max_step"])
+    else:
+        Phi = section_fundamental(problem, torus, theta1)
     S = shift_matrix(Ns, w1 * T2)
     L = (np.kron(S, np.eye(n)) @ sla.block_diag(*Phi))
     mu, V = sla.eig(L)

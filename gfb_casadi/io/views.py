@@ -21,7 +21,9 @@ What each analysis type shows (signals are 1-D copies of columns; axes hard link
 - continuation: the first branch, and ``thresholds``: threshold speed vs excitation
   frequency for each delta;
 - stability_map: threshold speed vs excitation frequency for each delta, with the
-  unexcited threshold; each ``boundary/<k>``: the boundary's speed vs excitation frequency.
+  unexcited threshold; each ``boundary/<k>``: the boundary's speed vs excitation frequency;
+- quasi_periodic: its first branch (delta order); each branch's ``response``: the outputs'
+  max and min over the torus vs rotor speed.
 """
 from __future__ import annotations
 
@@ -30,7 +32,8 @@ import numpy as np
 
 from gfb_casadi import nexus
 
-PERIODIC = ("continuation", "stability_map")
+PERIODIC = ("continuation", "stability_map", "quasi_periodic")
+OPENS_ON_BRANCH = ("continuation", "quasi_periodic")   # the group opens on its first branch
 MATRIX = (("xx", 0, 0), ("xy", 0, 1), ("yx", 1, 0), ("yy", 1, 1))
 
 
@@ -176,8 +179,9 @@ def branch_view(branch: h5py.Group) -> None:
     for k, name in enumerate(names):
         signals += [(f"output_{k + 1}_max", (hi[:, k], "m"), f"{name}: maximum (m)"),
                     (f"output_{k + 1}_min", (lo[:, k], "m"), f"{name}: minimum (m)")]
+    over = "torus" if "section" in branch else "period"
     nexus.curves(branch, "response", "parameter", signals,
-                 "bifurcation diagram: output max and min over the period vs speed",
+                 f"bifurcation diagram: output max and min over the {over} vs speed",
                  "rotor speed Omega (rad/s)")
     nexus.set_default(branch, "response")
 
@@ -209,7 +213,7 @@ def add_view(group: h5py.Group) -> str | None:
     kind = _text(group.attrs.get("type", ""))
     first = _branches(group) if kind in PERIODIC else None
     view = VIEWS.get(kind, lambda g: None)(group)
-    default = first if kind == "continuation" and first else (
+    default = first if kind in OPENS_ON_BRANCH and first else (
         view.name.rsplit("/", 1)[1] if view is not None else first)
     if default is not None:
         nexus.set_default(group, default)

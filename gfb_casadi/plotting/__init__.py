@@ -12,7 +12,7 @@ from pathlib import Path
 
 import h5py
 
-from . import bearings, periodic, rotor, transient
+from . import bearings, periodic, quasi_periodic, rotor, transient
 
 PLOTTERS = {
     "modal": rotor.plot_modal,
@@ -24,6 +24,7 @@ PLOTTERS = {
     "transient": transient.plot_transient,
     "continuation": periodic.plot_continuation,
     "stability_map": periodic.plot_stability_map,
+    "quasi_periodic": quasi_periodic.plot_quasi_periodic,
 }
 
 

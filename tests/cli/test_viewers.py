@@ -37,6 +37,11 @@ LATE = {
                       "excitation_frequency_range": [10.0, 90.0],
                       "n_excitation_frequencies": 3, "delta": 0.3, "campbell": "campbell",
                       "ntst": 8, "ncol": 4},
+    "quasi_periodic": {"name": "qp", "type": "quasi_periodic", "model": "linear",
+                       "speed_range": [100.0, 300.0], "excitation_frequency": 60.0,
+                       "deltas": [0.0, 0.2], "iso_grade": 2.5, "service_speed": 1000.0,
+                       "node": 7, "harmonics": [1, 3], "ds": 100.0,
+                       "outputs": ["bearing.left.x", "bearing.left.y"]},
 }
 
 
@@ -102,7 +107,8 @@ def test_root_and_every_analysis_group_open_on_a_default_plot(files):
                      "coefficients": "bearing_number",
                      "coefficients_excited": "excitation_frequency",
                      "equilibrium": "speed", "transient": "time",
-                     "continuation": "rotor speed", "stability_map": "excitation_frequency"}
+                     "continuation": "rotor speed", "stability_map": "excitation_frequency",
+                     "quasi_periodic": "rotor speed"}
     for path in files:
         with h5py.File(path, "r") as f:
             assert f.attrs["NX_class"] == "NXroot"
@@ -132,7 +138,7 @@ def test_root_and_every_analysis_group_open_on_a_default_plot(files):
 def test_every_branch_opens_on_its_bifurcation_diagram(files):
     branches = []
     with h5py.File(files[0], "r") as f:
-        for name in ("cont", "map"):
+        for name in ("cont", "map", "qp"):
             for key, b in f[name].get("branches", {}).items():
                 nxd = nxdata.get_default(b)
                 _check_nxdata(nxd, b.name)

@@ -43,3 +43,21 @@ def test_scaled_time_frequencies():
     assert np.allclose([p for _, p in seen], branch.parameter)
     f = branch.frequencies
     np.testing.assert_allclose(f[:, 0], T_REF * branch.parameter, rtol=1e-14)
+
+
+def test_radau_stability_matches_dop853():
+    """The implicit (Radau IIA) fundamental matrices give the DOP853 exponents; the
+    bias shrinks like the step to the third power (order 3) or faster."""
+    prob = problem(1.0, "torus_unscaled")
+    tor = solve_torus(prob, P, ("w1", np.sqrt(2.0)), (6, 6))
+    ref = tor.stability.leading_exponent
+    errs = []
+    for h in (0.05, 0.025):
+        prob.torus_stability_options = {"method": "radau", "max_step": h}
+        from gfb_casadi.continuation.torus_stability import torus_stability
+        st = torus_stability(prob, tor)
+        errs.append(abs(st.leading_exponent - ref))
+        assert np.allclose(np.sort(st.exponents), np.sort(tor.stability.exponents),
+                           atol=20 * h ** 3)
+    prob.torus_stability_options = {}
+    assert errs[1] < errs[0] / 6 and errs[1] < 1e-5

@@ -6,8 +6,10 @@ Definitions (SI; q (n,) m the rotor coordinates, z = (q, q') the state):
 - The two interacting modes: the eigenvalues lambda_j = sigma_j + i omega_j (1/s) of the
   unexcited rotor's state matrix A = [[0, I], [-M^-1 K0, -M^-1 D0]] at the point's speed
   (K0 = K + K_b, D0 = C + Omega G + C_b, the bearings at delta = 0); among the lowest
-  ``n_modes`` with omega_j > 0, the pair (a, b), omega_a < omega_b, whose frequency
-  difference omega_b - omega_a is nearest Omega_ex (the parametric difference resonance).
+  ``n_modes`` with omega_j > 0, the critical mode c (the least damped: largest sigma)
+  and the mode j whose frequency gap |omega_j - omega_c| is nearest Omega_ex (the
+  parametric difference resonance that lends the critical mode damping); (a, b) is
+  that pair ordered by frequency, omega_a < omega_b.
 - Modal parts of the response: the fluctuating state z~ = z - <z> (the mean, the static
   deflection, removed) in the eigenbasis V of A: eta = V^-1 z~, and mode j's part
   z_j = 2 Re(V[:, j] eta_j) (mode and complex conjugate).
@@ -38,19 +40,18 @@ def state_matrix(rotor, Kb0, Cb0, speed) -> np.ndarray:
 
 
 def interacting_pair(lam, excitation_frequency, n_modes=8):
-    """(a, b) indices into lam (2n,) complex eigenvalues (1/s): the pair of the lowest
-    n_modes with Im > 0 whose frequency difference is nearest Omega_ex (rad/s)."""
+    """(a, b) indices into lam (2n,) complex eigenvalues (1/s), omega_a < omega_b: the
+    least-damped of the lowest n_modes with Im > 0 and the one of them whose frequency
+    gap to it is nearest Omega_ex (rad/s)."""
     up = np.flatnonzero(lam.imag > 1e-9 * max(1.0, np.abs(lam).max()))
     up = up[np.argsort(lam.imag[up], kind="stable")][:n_modes]
     if up.size < 2:
         raise ValueError("fewer than two oscillating modes: no interacting pair")
-    best, pair = np.inf, None
-    for i in range(up.size):
-        for j in range(i + 1, up.size):
-            gap = abs(abs(lam[up[j]].imag - lam[up[i]].imag) - excitation_frequency)
-            if gap < best:
-                best, pair = gap, (int(up[i]), int(up[j]))
-    return pair
+    c = up[int(np.argmax(lam.real[up]))]
+    others = up[up != c]
+    gap = np.abs(np.abs(lam.imag[others] - lam.imag[c]) - excitation_frequency)
+    j = others[int(np.argmin(gap))]
+    return (int(c), int(j)) if lam[c].imag < lam[j].imag else (int(j), int(c))
 
 
 def energy_exchange(model, torus, n_modes=8, grid=None) -> dict:

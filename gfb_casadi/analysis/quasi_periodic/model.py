@@ -66,8 +66,14 @@ class TorusModel:
         """The engine's frequency spec: (("speed", t_ref), ("excitation_frequency", t_ref))."""
         return (("speed", self.time_scale), ("excitation_frequency", self.time_scale))
 
-    def problem(self, name="rotor_torus", compile=True) -> OdeProblem:
-        """The OdeProblem with ``phases=(theta1, theta2)`` in the parameters PARAM_NAMES."""
+    def problem(self, name="rotor_torus", compile=True, max_speed=2000.0) -> OdeProblem:
+        """The OdeProblem with ``phases=(theta1, theta2)`` in the parameters PARAM_NAMES.
+
+        Nonlinear model: its torus stability by fixed Radau IIA steps (the gas film is
+        stiff: its eigenvalues reach -290 per unit tau on the thesis rotor, which bounds
+        an explicit method's step) of at most 0.35 / (t_ref max(max_speed, 2000 rad/s))
+        (a third of a radian of the unbalance phase or of a 2000 rad/s mode per step:
+        on the thesis rotor the leading exponent moves by 3e-3 1/s when it is halved)."""
         if self.kind == "linear":
             e = self.excited.phases(self.data["unbalance"])
             th1, th2, y, p, rhs = (e[k] for k in ("theta1", "theta2", "y", "p", "rhs"))
@@ -85,7 +91,16 @@ class TorusModel:
         prob = OdeProblem(rhs, y, p, phases=(th1, th2), param_names=list(PARAM_NAMES),
                           state_names=names, param_units=units,
                           name=f"{name}_{self.kind}", compile=compile)
+        if self.kind == "nonlinear":
+            prob.torus_stability_options = {
+                "method": "radau",
+                "max_step": 0.35 / (self.time_scale * max(float(max_speed), 2000.0))}
         return prob
+
+    def section_points(self, harmonics):
+        """theta1 points of the stability's section: the engine default (linear) or
+        2 h1 + 3 (nonlinear: each costs a (2n, 2n) solve per step)."""
+        return None if self.kind == "linear" else 2 * int(harmonics[0]) + 3
 
     @property
     def n_state(self) -> int:

@@ -111,7 +111,7 @@ def write_branch(g, recs, names, attrs) -> None:
     n = len(recs[0]["section"])
     write_dataset(g, "section_theta1", 2 * np.pi * np.arange(n) / n, "rad",
                   "unbalance phase theta1 of the section points (theta2 = 0)",
-                  ["section_point"])
+                  ["section_theta1"])
     g.attrs.update(attrs)
 
 

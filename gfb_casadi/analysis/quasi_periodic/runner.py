@@ -96,13 +96,38 @@ class _Branch:
             speed = float(spec.speed_range[0])
             y0 = tm.static_state(speed)
             guess = lambda t1, t2: np.broadcast_to(y0, np.shape(t1) + y0.shape)  # noqa: E731
-        params = tm.params(speed, spec.excitation_frequency, self.delta)
-        torus = solve_torus(self.problem, params, tm.frequencies(), spec.harmonics,
-                            guess=guess)
+        torus = self.solve(speed, self.delta, guess)
+        if not torus.success and not recs and self.delta > 0:
+            torus = self.ramp(speed, guess)
         if not torus.success:
             raise AnalysisFailed(f"delta {self.delta:g}: no torus at {speed:.6g} rad/s: "
                                  f"{torus.message}")
         return torus
+
+    def solve(self, speed, delta, guess, stability=True):
+        p = self.tm.params(speed, self.spec.excitation_frequency, delta)
+        return solve_torus(self.problem, p, self.tm.frequencies(), self.spec.harmonics,
+                           guess=guess, stability=stability,
+                           section_points=self.tm.section_points(self.spec.harmonics))
+
+    def ramp(self, speed, guess, min_step=1e-3):
+        """The torus at delta from the unexcited one (delta 0, a small perturbation of
+        the static state), raising delta in steps halved on failure (a full Newton step
+        from the static state overshoots the strongly excited film)."""
+        tor = self.solve(speed, 0.0, guess, stability=False)
+        d, step = 0.0, self.delta / 4
+        while tor.success and d < self.delta and step >= min_step * self.delta:
+            nxt = self.solve(speed, min(d + step, self.delta), tor, stability=False)
+            if nxt.success:
+                d, tor = min(d + step, self.delta), nxt
+                step *= 1.5
+            else:
+                step /= 2
+        self.ctx.log(f"{self.spec.name}: delta {self.delta:g}: the first torus by raising "
+                     f"delta from 0 (reached {d:g})")
+        if not tor.success or d < self.delta:
+            return tor if not tor.success else self.solve(speed, self.delta, tor)
+        return self.solve(speed, self.delta, tor)
 
     def run(self) -> list:
         """The branch's records (stored ones kept), continued to the end."""
@@ -131,6 +156,7 @@ class _Branch:
         steps = max(spec.max_steps - offset, 0)
         branch = continue_torus(self.problem, torus, "speed", ds=spec.ds, max_steps=steps,
                                 bounds={"speed": (lo, hi)}, on_point=on_point,
+                                section_points=self.tm.section_points(spec.harmonics),
                                 progress=lambda m: LOGGER.debug("%s", m))
         special = [(s.kind, s.parameter) for s in branch.special_points]
         self.js.save(self.k * points.STRIDE + points.END,
@@ -147,7 +173,8 @@ def run_quasi_periodic(ctx, spec, group) -> bool:
     tm = TorusModel(data)
     check_unknowns(spec.name, tm.n_state, spec.harmonics)
     problem = tm.problem("qp_" + "".join(ch if ch.isalnum() else "_"
-                                         for ch in ctx.case.name)[:30])
+                                         for ch in ctx.case.name)[:30],
+                         max_speed=spec.speed_range[1])
     B = tm.output_matrix(spec.outputs)
     deltas = spec.delta_values
     lo, hi = spec.speed_range
