@@ -1,0 +1,114 @@
+"""Seconds per continuation step of the thesis rotor's invariant torus (quasi_periodic).
+
+Problem: cases/thesis_rotor_gfb_unbalance_excited.yaml (the thesis reference rotor,
+Guyan-reduced to 16 DOFs, two GFBs, ISO G1 unbalance at node 11): ``qp_linear`` (32
+states, harmonics [1, 8]: 1632 real unknowns, Omega_ex 445 rad/s, delta 0.3, from 9000
+rad/s) and ``qp_nonlinear`` (200 states, harmonics [2, 2]: 5000 unknowns, Omega_ex 339
+rad/s, delta 0.2, from 2000 rad/s). A step: the pseudo-arclength predictor and Newton
+corrector (sparse Jacobian, SuperLU), the tangent, the torus's stability (the linearised
+stroboscopic map on its invariant circle) and, linear model, the energy exchange.
+Usage: python benchmarks/torus_continuation.py [--steps 4] [--nonlinear-steps 2]
+       [--profile]   (adds where the time goes)
+The first solve (code generation and compilation, cached; the foil bearings'
+coefficient tables and the static equilibrium) is not timed.
+
+Measured on the project's 2-core machine, shared with another engineer's runs (load
+average 1.5-2 during the run), OPENBLAS_NUM_THREADS=1, wall s/step:
+    linear     2.4 s   (4 steps)
+    nonlinear 11 s     (2 steps)
+Where the time goes (--profile): linear, about 95 % in the stability, the DOP853
+integration of the variational equation (9 section points x 32 x 32 states over one
+excitation period, 2 pi / (Omega_ex t_ref) = 14 units of model time; the rotor's stiff
+Guyan modes set the step), the harmonic balance's Newton a few hundredths of a second
+(1632 unknowns, a linear problem: one iteration). Nonlinear: the Radau IIA steps of the
+stability (7 section points, 140 steps of a batched (400, 400) LU per point) about 3/4,
+the Newton corrector (5000 unknowns, 2.7e5 Jacobian nonzeros, SuperLU 0.4 s per
+factorisation, fill 1.2e6) about 1/4. SuperLU is not the bottleneck at these sizes, so
+no matrix-free Newton-Krylov solver was added.
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import os
+import pstats
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from gfb_casadi.analysis.quasi_periodic.model import TorusModel, torus_data  # noqa: E402
+from gfb_casadi.case import load_case  # noqa: E402
+from gfb_casadi.continuation import continue_torus, solve_torus  # noqa: E402
+from gfb_casadi.run import RunContext  # noqa: E402
+
+CASE = Path(__file__).resolve().parents[1] / "cases" / "thesis_rotor_gfb_unbalance_excited.yaml"
+
+
+def setup(name, delta):
+    case = load_case(CASE)
+    spec = case.analysis(name)
+    ctx = RunContext(case, Path.cwd(), quiet=True)
+    tm = TorusModel(torus_data(ctx, spec))
+    prob = tm.problem(f"bench_{name}", max_speed=spec.speed_range[1])
+    speed = spec.speed_range[0]
+    y0 = tm.static_state(speed)
+    guess = lambda a, b: np.broadcast_to(y0, np.shape(a) + y0.shape)  # noqa: E731
+    sp = tm.section_points(spec.harmonics)
+    tor = None
+    for d in np.linspace(0.0, delta, 5 if tm.kind == "nonlinear" else 1)[-5:]:
+        tor = solve_torus(prob, tm.params(speed, spec.excitation_frequency, d),
+                          tm.frequencies(), spec.harmonics,
+                          guess=guess if tor is None else tor, section_points=sp)
+        assert tor.success, tor.message
+    return spec, tm, prob, tor, sp
+
+
+def time_steps(name, delta, steps, profile):
+    spec, tm, prob, tor, sp = setup(name, delta)
+    from gfb_casadi.analysis.quasi_periodic.energy import energy_exchange
+    calls = []
+
+    def on_point(i, t, pt):
+        if tm.kind == "linear":
+            energy_exchange(tm, t, spec.modes)
+        calls.append(i)
+
+    def run():
+        continue_torus(prob, tor, "speed", ds=spec.ds, max_steps=steps, locate=False,
+                       section_points=sp, on_point=on_point)
+    prof = cProfile.Profile() if profile else None
+    t0, c0 = time.perf_counter(), time.process_time()
+    if prof is not None:
+        prof.runcall(run)
+    else:
+        run()
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    n = len(calls) - 1
+    print(f"{name}: {n} steps, {wall / n:.3f} s/step wall, {cpu / n:.3f} s/step CPU "
+          f"({prob.n} states, harmonics {list(spec.harmonics)})", flush=True)
+    if prof is not None:
+        s = io.StringIO()
+        pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(18)
+        print(s.getvalue())
+    return wall / n
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=4)
+    ap.add_argument("--nonlinear-steps", type=int, default=2)
+    ap.add_argument("--profile", action="store_true")
+    a = ap.parse_args()
+    print(f"load average {os.getloadavg()[0]:.2f}")
+    lin = time_steps("qp_linear", 0.3, a.steps, a.profile)
+    nl = time_steps("qp_nonlinear", 0.2, a.nonlinear_steps, a.profile)
+    print(f"load average {os.getloadavg()[0]:.2f}")
+    print(f"RESULT linear_step_s={lin:.3f} nonlinear_step_s={nl:.3f}")
+
+
+if __name__ == "__main__":
+    main()
