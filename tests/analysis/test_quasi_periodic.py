@@ -228,3 +228,50 @@ def test_too_many_unknowns_named():
     with pytest.raises(CaseError) as err:
         check_unknowns("analyses[0]", 220, (10, 20))
     assert err.value.path == "analyses[0].harmonics" and "189420 unknowns" in str(err.value)
+
+
+# ------------------------------------------------------------------ nonlinear model
+@pytest.mark.slow
+def test_nonlinear_torus_against_time_integration(tmp_path):
+    """The thesis rotor on the transient GFB models with rings (coarse film mesh), G1
+    unbalance, ring dh/c 0.05: the torus against stiff time integration (scipy Radau,
+    rtol 1e-10, its exact Jacobian) started on it, sampled on the stroboscopic section
+    over two periods of the ring, to 1e-4 of the outputs' peak-to-peak (the truncation
+    at h = (3, 3))."""
+    d = yaml.safe_load((ROOT / "cases" / "thesis_rotor_gfb_unbalance_excited.yaml")
+                       .read_text())
+    for b in d["bearings"]:
+        b["mesh"] = {"n_theta": 20, "n_z": 5}
+    d["analyses"] = [a for a in d["analyses"] if a["name"] == "qp_nonlinear"]
+    d["analyses"][0]["harmonics"] = [3, 3]
+    case = parse_case(yaml.safe_dump(d, sort_keys=False))
+    ctx, spec, tm, prob = adapter(case, tmp_path)
+    speed = 2000.0
+    y0 = tm.static_state(speed)
+    guess = lambda a, b: np.broadcast_to(y0, np.shape(a) + y0.shape)  # noqa: E731
+    p = tm.params(speed, spec.excitation_frequency, 0.05)
+    tor = solve_torus(prob, p, tm.frequencies(), (3, 3), guess=guess, stability=False)
+    assert tor.success, tor.message
+    w1, w2 = tor.frequencies
+    m = prob.model(1)
+    pv = prob.param_vector(p)
+    from gfb_casadi.continuation.problem import scatter_dense
+
+    def rhs(t, y):
+        return m["f"](np.array([[w1 * t, w2 * t]]), y, pv)[0].copy()
+
+    def jac(t, y):
+        jy = m["jac"](np.array([[w1 * t, w2 * t]]), y, pv)[1]
+        return scatter_dense(jy, m["sp_y"], 1)[0]
+
+    T2 = 2 * np.pi / w2
+    t_eval = T2 * np.arange(3)
+    sol = solve_ivp(rhs, (0, t_eval[-1]), tor.evaluate(0.0, 0.0), method="Radau",
+                    jac=jac, rtol=1e-10, atol=1e-12, t_eval=t_eval)
+    assert sol.success
+    B = tm.output_matrix(spec.outputs)
+    on = tor.evaluate(w1 * t_eval, 0.0) @ B.T
+    osc = np.ptp(tor.evaluate(np.linspace(0, 2 * np.pi, 32)[:, None],
+                              np.linspace(0, 2 * np.pi, 32)[None, :]) @ B.T, axis=(0, 1))
+    err = np.abs(sol.y.T @ B.T - on).max()
+    assert err < 1e-4 * osc.max(), (err, osc)
