@@ -12,19 +12,25 @@ Usage: python benchmarks/torus_continuation.py [--steps 4] [--nonlinear-steps 2]
 The first solve (code generation and compilation, cached; the foil bearings'
 coefficient tables and the static equilibrium) is not timed.
 
-Measured on the project's 2-core machine, shared with another engineer's runs (load
-average 1.5-2 during the run), OPENBLAS_NUM_THREADS=1, wall s/step:
-    linear     2.4 s   (4 steps)
-    nonlinear 11 s     (2 steps)
-Where the time goes (--profile): linear, about 95 % in the stability, the DOP853
-integration of the variational equation (9 section points x 32 x 32 states over one
-excitation period, 2 pi / (Omega_ex t_ref) = 14 units of model time; the rotor's stiff
-Guyan modes set the step), the harmonic balance's Newton a few hundredths of a second
-(1632 unknowns, a linear problem: one iteration). Nonlinear: the Radau IIA steps of the
-stability (7 section points, 140 steps of a batched (400, 400) LU per point) about 3/4,
-the Newton corrector (5000 unknowns, 2.7e5 Jacobian nonzeros, SuperLU 0.4 s per
-factorisation, fill 1.2e6) about 1/4. SuperLU is not the bottleneck at these sizes, so
-no matrix-free Newton-Krylov solver was added.
+Measured on the project's 2-core machine, shared (another engineer's runs and this
+branch's test suite: load average 2.8 at the start, 4.9 at the end),
+OPENBLAS_NUM_THREADS=1, --profile, s/step:
+    linear     6.8 wall, 3.5 CPU   (4 steps)
+    nonlinear 19.8 wall, 12.1 CPU  (2 steps)
+    RESULT linear_step_s=6.842 nonlinear_step_s=19.823
+Where the time goes (--profile, cumulative over the steps): linear, 26.2 of 27.4 s
+(96 %) in the stability, the DOP853 integration of the variational equation (9
+section points x 32 x 32, over one excitation period, 14 units of model time, about
+600 steps a point: the Guyan rotor's fast modes set the step; per right-hand side the
+compiled Jacobian at 9 phases 0.3 ms and the torus's evaluation 0.15 ms); the harmonic
+balance (1632 unknowns, a linear problem: one Newton iteration) and the energy exchange
+take hundredths of a second. Nonlinear: 26.0 of 39.6 s (66 %) in the Radau IIA steps
+of the stability (7 section points, about 140 steps of a batched (400, 400) solve with
+200 right-hand sides: numpy.linalg.solve 19.6 s), 4.7 s (12 %) in the eigenvalues of
+the 1400 x 1400 stroboscopic map, 6.1 s in the Newton corrector and 1.3 s in the tangent
+(5000 unknowns, 2.7e5 Jacobian nonzeros; SuperLU 0.37 s per factorisation, fill 1.2e6,
+12 factorisations 4.4 s). SuperLU is not the bottleneck at these sizes, so no
+matrix-free Newton-Krylov solver was added; the stability is.
 """
 from __future__ import annotations
 

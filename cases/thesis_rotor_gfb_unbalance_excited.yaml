@@ -15,7 +15,17 @@
 #    exchange of the mode pair whose gap is nearest Omega_ex.
 #  - qp_nonlinear: the transient GFB models whose foil base the rings move (delta: each
 #    ring's dh/c), delta 0 and 0.2, below and past its unexcited threshold (2.3e3 rad/s).
-# Run:  gfb run cases/thesis_rotor_gfb_unbalance_excited.yaml --out out/
+# Measured (bearing.gfb1.x): linear, the torus loses stability at 10772 rad/s without
+# and 10925 rad/s with the excitation (+153 rad/s, as the periodic orbits); the
+# synchronous (unbalance) harmonic is the same to 1e-5 with and without it (160-243 nm),
+# while the ring under the rotor's weight adds a response at Omega_ex that makes the
+# half peak-to-peak 1.5-2.6 um against 0.16-0.24 um. Nonlinear: stability lost at 2348
+# rad/s without the excitation, kept up to the end of the branch (2725 rad/s) with dh/c
+# 0.2; the synchronous harmonic changes by -31 % to +19 % (the rings' mean deformation
+# moves the journal's mean from 12.7 to 16.6 um and shifts the resonance near 2000 rad/s),
+# the half peak-to-peak is 6-8 um against 0.15-1.9 um.
+# Run:  gfb run cases/thesis_rotor_gfb_unbalance_excited.yaml --out out/  (about 10 min:
+# 146 s linear, 402 s nonlinear, measured on a shared 2-core machine)
 name: thesis_rotor_gfb_unbalance_excited
 rotor:
   materials:
