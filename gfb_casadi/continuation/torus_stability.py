@@ -151,6 +151,8 @@ def torus_stability(problem, torus, section_points=None) -> TorusStability:
     logs = np.log(np.maximum(good, 1e-300)) / T2
     leading = float(logs.max())
     # n exponents: the resolved log-moduli in n equal groups (each circle has as many)
-    exponents = np.array([np.median(g) for g in np.array_split(np.sort(logs)[::-1], n)])
+    # (fewer resolved than n, with few section points: the missing groups are NaN)
+    exponents = np.array([np.median(g) if g.size else np.nan
+                          for g in np.array_split(np.sort(logs)[::-1], n)])
     return TorusStability(mu, resolved, exponents, leading, float(np.exp(leading * T2)),
                           bool(leading < 0), Ns)
