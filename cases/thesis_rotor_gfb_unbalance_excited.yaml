@@ -7,12 +7,15 @@
 # 0), at the anti-resonance excitation frequency of each model (README "The thesis's
 # question with three models": 445 rad/s for the linear approach, 339 rad/s for the
 # nonlinear model).
-#  - unbalance_linear: the synchronous unbalance response (no excitation), the check of
-#    the delta = 0 branch of qp_linear.
+#  - unbalance_linear: the synchronous unbalance response (no excitation) of the full FE
+#    rotor; the tori use the Guyan-reduced rotor, whose response at node 5 is 30-43 %
+#    lower at 9-11 krad/s (160-206 nm against 228-360 nm: the reduction's error at these
+#    speeds); with the same rotor the delta = 0 torus equals it to 1e-8 (test).
 #  - qp_linear: linear approach (coefficients tabulated over the speed range, modulated
 #    by 1 + delta sin(Omega_ex t)), delta 0 and 0.3, up to and past the unexcited
 #    threshold (10.8e3 rad/s): the response amplitude, stability, and the energy
-#    exchange of the mode pair whose gap is nearest Omega_ex.
+#    exchange of the critical mode and the mode coupled to it whose gap is nearest
+#    Omega_ex.
 #  - qp_nonlinear: the transient GFB models whose foil base the rings move (delta: each
 #    ring's dh/c), delta 0 and 0.2, below and past its unexcited threshold (2.3e3 rad/s).
 # Measured (bearing.gfb1.x): linear, the torus loses stability at 10772 rad/s without

@@ -3,13 +3,15 @@ thesis's energy-flow question at anti-resonance; docs/numerics.md).
 
 Definitions (SI; q (n,) m the rotor coordinates, z = (q, q') the state):
 
-- The two interacting modes: the eigenvalues lambda_j = sigma_j + i omega_j (1/s) of the
-  unexcited rotor's state matrix A = [[0, I], [-M^-1 K0, -M^-1 D0]] at the point's speed
-  (K0 = K + K_b, D0 = C + Omega G + C_b, the bearings at delta = 0); among the lowest
-  ``n_modes`` with omega_j > 0, the critical mode c (the least damped: largest sigma)
-  and the mode j whose frequency gap |omega_j - omega_c| is nearest Omega_ex (the
-  parametric difference resonance that lends the critical mode damping); (a, b) is
-  that pair ordered by frequency, omega_a < omega_b.
+- The two interacting modes: the eigenvalues lambda_j = sigma_j + i omega_j (1/s) of
+  the unexcited rotor's state matrix A = [[0, I], [-M^-1 K0, -M^-1 D0]] at the point's
+  speed (K0 = K + K_b, D0 = C + Omega G + C_b, the bearings at delta = 0); among the
+  lowest ``n_modes`` with omega_j > 0, the critical mode c (the least damped: largest
+  sigma) and, of the modes the modulation couples to it at first order
+  (gfb_casadi/analysis/mode_coupling.py), the mode j whose frequency gap
+  |omega_j - omega_c| is nearest Omega_ex (the parametric difference resonance that
+  lends the critical mode damping); (a, b) is that pair ordered by frequency,
+  omega_a < omega_b.
 - Modal parts of the response: the fluctuating state z~ = z - <z> (the mean, the static
   deflection, removed) in the eigenbasis V of A: eta = V^-1 z~, and mode j's part
   z_j = 2 Re(V[:, j] eta_j) (mode and complex conjugate).
@@ -27,6 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from gfb_casadi.analysis.mode_coupling import coupled_partner, modal_coupling
+
 TWO_PI = 2.0 * np.pi
 
 
@@ -39,19 +43,42 @@ def state_matrix(rotor, Kb0, Cb0, speed) -> np.ndarray:
                      [-Minv @ (K + Kb0), -Minv @ (C + speed * G + Cb0)]])
 
 
-def interacting_pair(lam, excitation_frequency, n_modes=8):
+def interacting_pair(lam, excitation_frequency, n_modes=8, coupling=None):
     """(a, b) indices into lam (2n,) complex eigenvalues (1/s), omega_a < omega_b: the
-    least-damped of the lowest n_modes with Im > 0 and the one of them whose frequency
-    gap to it is nearest Omega_ex (rad/s)."""
+    least-damped of the lowest n_modes with Im > 0 and the one of them that the
+    modulation couples to it (``coupling``: (Gp, Gm) of
+    :func:`gfb_casadi.analysis.mode_coupling.modal_coupling`; None: every mode counts)
+    whose frequency gap to it is nearest Omega_ex (rad/s); when it couples none (a
+    modulation that cannot exchange energy between modes), the nearest gap overall."""
     up = np.flatnonzero(lam.imag > 1e-9 * max(1.0, np.abs(lam).max()))
     up = up[np.argsort(lam.imag[up], kind="stable")][:n_modes]
     if up.size < 2:
         raise ValueError("fewer than two oscillating modes: no interacting pair")
     c = up[int(np.argmax(lam.real[up]))]
     others = up[up != c]
-    gap = np.abs(np.abs(lam.imag[others] - lam.imag[c]) - excitation_frequency)
-    j = others[int(np.argmin(gap))]
+    j = (None if coupling is None
+         else coupled_partner(lam, *coupling, c, excitation_frequency, others))
+    if j is None:
+        gap = np.abs(np.abs(lam.imag[others] - lam.imag[c]) - excitation_frequency)
+        j = others[int(np.argmin(gap))]
     return (int(c), int(j)) if lam[c].imag < lam[j].imag else (int(j), int(c))
+
+
+def modulation_state_matrices(rotor, bm, speed):
+    """(Bc, Bs) (2n, 2n) SI: the state-matrix amplitudes of the bearings' modulation at
+    delta = 1, ``A(t) = A0 + delta (Bc cos theta2 + Bs sin theta2)``; bm the excited
+    model's bearing_matrices(speed, sin, cos, delta) -> (K (n, n) N/m, C (n, n) N s/m)."""
+    M = np.asarray(rotor.M, float)
+    n = M.shape[0]
+    K0, C0 = (np.array(m) for m in bm(speed, 0.0, 1.0, 0.0))
+    out = []
+    for s, c in ((0.0, 1.0), (1.0, 0.0)):
+        K, C = (np.array(m) for m in bm(speed, s, c, 1.0))
+        B = np.zeros((2 * n, 2 * n))
+        B[n:, :n] = -np.linalg.solve(M, K - K0)
+        B[n:, n:] = -np.linalg.solve(M, C - C0)
+        out.append(B)
+    return tuple(out)
 
 
 def energy_exchange(model, torus, n_modes=8, grid=None) -> dict:
@@ -68,8 +95,8 @@ def energy_exchange(model, torus, n_modes=8, grid=None) -> dict:
     bm = ex.bearing_matrices()
     Kb0, Cb0 = (np.array(m) for m in bm(speed, 0.0, 1.0, 0.0))
     A = state_matrix(ex.rotor, Kb0, Cb0, speed)
-    lam, V = np.linalg.eig(A)
-    a, b = interacting_pair(lam, wex, n_modes)
+    lam, V, Gp, Gm = modal_coupling(A, *modulation_state_matrices(ex.rotor, bm, speed))
+    a, b = interacting_pair(lam, wex, n_modes, (Gp, Gm))
     h1, h2 = torus.harmonics
     N1, N2 = grid or (max(16, 2 * h1 + 3), max(16, 2 * h2 + 3))
     t1 = TWO_PI * np.arange(N1) / N1

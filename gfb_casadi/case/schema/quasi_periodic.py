@@ -38,8 +38,9 @@ class QuasiPeriodicSpec(_SystemKeys, _UnbalanceKeys, AnalysisSpec):
     """`quasi_periodic`: the quasi-periodic response of the unbalanced, parametrically
     excited rotor (unbalance at the rotor speed Omega, ring excitation at Omega_ex): an
     invariant 2-torus by 2-D harmonic balance, continued in rotor speed, with its
-    stability (the stroboscopic map) and the modal energy exchange of the two modes
-    whose frequency gap is nearest Omega_ex; one branch per delta. Give `unbalances` or
+    stability (the stroboscopic map) and the modal energy exchange of the critical mode
+    and the mode coupled to it whose frequency gap is nearest Omega_ex; one branch per
+    delta. Give `unbalances` or
     `iso_grade` with `service_speed` and `node` (required). `model: linear`: the
     linear-approach coefficients modulated as in `continuation`; `model: nonlinear`: the
     transient GFB models whose foil base the rings move (delta: the rings' dh/c)."""
