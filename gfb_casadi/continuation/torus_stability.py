@@ -105,6 +105,20 @@ def section_fundamental_radau(problem, torus, theta1, max_step):
     return Phi
 
 
+def jacobian_depends_on_circle(problem) -> bool:
+    """Whether df/dy depends on y or theta1 (exact, symbolic; cached on the problem).
+    When it does not (a linear system whose theta1-dependence is a forcing term), the
+    variational equation is the same from every point of the circle, so one fundamental
+    matrix serves them all."""
+    cached = getattr(problem, "_jacobian_on_circle", None)
+    if cached is None:
+        import casadi as ca
+        jac = ca.jacobian(problem.rhs, problem.y)
+        cached = bool(ca.depends_on(jac, ca.vertcat(problem.y, problem.phases[0])))
+        problem._jacobian_on_circle = cached
+    return cached
+
+
 def shift_matrix(Ns: int, rho: float) -> np.ndarray:
     """(Ns, Ns) real: grid values of v -> grid values of v(theta - rho), trigonometric
     interpolation on Ns (odd) equispaced points of [0, 2 pi)."""
@@ -116,8 +130,9 @@ def shift_matrix(Ns: int, rho: float) -> np.ndarray:
 def torus_stability(problem, torus, section_points=None) -> TorusStability:
     """Spectrum of the linearised stroboscopic map on the invariant circle theta2 = 0.
 
-    The fundamental matrices come from DOP853 (``section_fundamental``), or with the
-    problem's ``torus_stability_options = {"method": "radau", "max_step": h}`` from
+    The fundamental matrices come from DOP853 (``section_fundamental``; one for all
+    points when df/dy is free of y and theta1, ``jacobian_depends_on_circle``), or with
+    the problem's ``torus_stability_options = {"method": "radau", "max_step": h}`` from
     fixed Radau IIA steps (``section_fundamental_radau``, for stiff problems).
     section_points: Ns theta1 points (made odd; default max(9, 3 (2 h1 + 1)), so that
     the eigenvectors of the 2 h1 + 1 harmonics of the torus times the circle modes are
@@ -133,10 +148,12 @@ def torus_stability(problem, torus, section_points=None) -> TorusStability:
     T2 = TWO_PI / w2
     theta1 = TWO_PI * np.arange(Ns) / Ns
     options = dict(getattr(problem, "torus_stability_options", {}) or {})
+    points = theta1 if jacobian_depends_on_circle(problem) else theta1[:1]
     if options.get("method", "dop853") == "radau":
-        Phi = section_fundamental_radau(problem, torus, theta1, options["max_step"])
+        Phi = section_fundamental_radau(problem, torus, points, options["max_step"])
     else:
-        Phi = section_fundamental(problem, torus, theta1)
+        Phi = section_fundamental(problem, torus, points)
+    Phi = np.broadcast_to(Phi, (Ns, n, n))
     S = shift_matrix(Ns, w1 * T2)
     L = (np.kron(S, np.eye(n)) @ sla.block_diag(*Phi))
     mu, V = sla.eig(L)

@@ -61,3 +61,27 @@ def test_radau_stability_matches_dop853():
                            atol=20 * h ** 3)
     prob.torus_stability_options = {}
     assert errs[1] < errs[0] / 6 and errs[1] < 1e-5
+
+
+def test_one_fundamental_matrix_for_a_linear_parametric_system():
+    """A damped Mathieu oscillator forced at theta1: df/dy depends on theta2 only, so one
+    fundamental matrix serves the whole circle; the spectrum equals the one from every
+    section point integrated (the general path, forced), and the Duffing Jacobian is
+    recognised as depending on y."""
+    from gfb_casadi.continuation.torus_stability import (jacobian_depends_on_circle,
+                                                         torus_stability)
+    th1, th2 = ca.SX.sym("theta1"), ca.SX.sym("theta2")
+    y, p = ca.SX.sym("y", 2), ca.SX.sym("p", 1)
+    acc = -0.1 * y[1] - (2.0 + 0.4 * ca.cos(th2)) * y[0] + ca.cos(th1)
+    prob = OdeProblem(ca.vertcat(y[1], acc * p[0]), y, p, phases=(th1, th2),
+                      param_names=["s"], name="torus_mathieu")
+    assert not jacobian_depends_on_circle(prob)
+    assert jacobian_depends_on_circle(problem(1.0, "torus_duffing_t"))
+    tor = solve_torus(prob, {"s": 1.0}, (1.0, np.sqrt(5.0)), harmonics=(1, 6))
+    assert tor.success, tor.message
+    fast = tor.stability
+    prob._jacobian_on_circle = True                       # force every point integrated
+    full = torus_stability(prob, tor)
+    np.testing.assert_allclose(np.abs(fast.multipliers), np.abs(full.multipliers),
+                               rtol=1e-9, atol=1e-12)
+    assert abs(fast.leading_exponent - full.leading_exponent) < 1e-9
