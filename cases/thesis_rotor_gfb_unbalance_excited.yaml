@@ -27,8 +27,9 @@
 # 0.2; the synchronous harmonic changes by -31 % to +19 % (the rings' mean deformation
 # moves the journal's mean from 12.7 to 16.6 um and shifts the resonance near 2000 rad/s),
 # the half peak-to-peak is 6-8 um against 0.15-1.9 um.
-# Run:  gfb run cases/thesis_rotor_gfb_unbalance_excited.yaml --out out/  (about 10 min:
-# 146 s linear, 402 s nonlinear, measured on a shared 2-core machine)
+# Run:  gfb run cases/thesis_rotor_gfb_unbalance_excited.yaml --out out/  (about 6 min:
+# 93 s linear, 256 s nonlinear, measured on a shared 2-core machine; 146 s and 402 s
+# under a heavier load)
 name: thesis_rotor_gfb_unbalance_excited
 rotor:
   materials:
