@@ -18,9 +18,13 @@ OPENBLAS_NUM_THREADS=1, --profile, s/step:
     linear     6.8 wall, 3.5 CPU   (4 steps)
     nonlinear 19.8 wall, 12.1 CPU  (2 steps)
     RESULT linear_step_s=6.842 nonlinear_step_s=19.823
-Where the time goes (--profile, cumulative over the steps): linear, 26.2 of 27.4 s
-(96 %) in the stability, the DOP853 integration of the variational equation (9
-section points x 32 x 32, over one excitation period, 14 units of model time, about
+After the stability shortcut (one fundamental matrix for the whole circle when df/dy is
+free of y and theta1, as for the linear rotor; idle machine, load average 0.3-0.8):
+    linear     1.9 wall, 1.9 CPU; nonlinear 9.2 wall, 9.2 CPU
+    RESULT linear_step_s=1.939 nonlinear_step_s=9.239
+Where the time goes (--profile, cumulative over the steps; before the shortcut):
+linear, 26.2 of 27.4 s (96 %) in the stability, the DOP853 integration of the
+variational equation (9 section points x 32 x 32, now one, over one excitation period, 14 units of model time, about
 600 steps a point: the Guyan rotor's fast modes set the step; per right-hand side the
 compiled Jacobian at 9 phases 0.3 ms and the torus's evaluation 0.15 ms); the harmonic
 balance (1632 unknowns, a linear problem: one Newton iteration) and the energy exchange
