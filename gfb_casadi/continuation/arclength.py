@@ -131,14 +131,16 @@ class _Continuation:
                 return value(orb, t, s), (orb, t)
 
             phi_a, phi_b = value(orbit_a, t_a, 0.0), value(orbit_b, t_b, ds)
-            guess = None
+            guess, known = None, ()
             if crossing is not None and len(self.branch) >= 2:
                 # the parabola through the point before a as well
                 h = float(self.branch.arclength[-1] - self.branch.arclength[-2])
                 phi_prev = bif.ns_tracked_value(self.branch.multipliers[-2], crossing[0],
                                                 self.auto)
                 guess = bif.quadratic_root(-h, phi_prev, ds, phi_a, phi_b)
-            best = bif.secant_locate(value_at, ds, phi_a, phi_b, guess=guess)
+                known = [(-h, phi_prev)]
+            best = bif.interpolating_locate(value_at, ds, phi_a, phi_b, guess=guess,
+                                            known=known)
             if best is not None:
                 found.append((best[0], kind, best[1]))
         s_a = self.s

@@ -256,3 +256,79 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
         return None
     _, _, s, data = min(best, key=lambda item: item[:2])
     return s, data
+
+
+def _inverse_interpolation(points) -> float:
+    """s at phi = 0 of the polynomial s(phi) through ``points`` [(s, phi)] (Lagrange
+    form, 2 or 3 points with distinct phi), or nan."""
+    s = np.array([p[0] for p in points])
+    phi = np.array([p[1] for p in points])
+    if np.unique(phi).size < phi.size:
+        return float("nan")
+    total = 0.0
+    for j in range(len(points)):
+        others = np.delete(phi, j)
+        total += s[j] * float(np.prod(others / (others - phi[j])))
+    return float(total)
+
+
+def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
+                         tol: float = 1e-11, max_iter: int = 12,
+                         guess: float | None = None, known=()):
+    """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b), as
+    ``secant_locate`` (same arguments, result and refusals), by inverse interpolation
+    through the corrected points nearest the zero rather than through the bracket's
+    ends: a step of ds 337.5 past a Neimark-Sacker point 2.24 from its start had
+    phi = -1.2e-3 and +0.21 at its ends, and Brent's steps, anchored at the far end,
+    needed 5 corrections (|phi| 6.8e-4, 9.5e-5, 5.0e-7, 4.1e-10, 3.7e-14) where these
+    need 4.
+
+    Each trial: the inverse quadratic (else linear) interpolation at phi = 0 through
+    the three (else two) points of smallest |phi| -- the bracket's ends and every
+    corrected point, ``known`` [(s, phi)] outside (0, s_b) too (the point before the
+    bracket) --, accepted when strictly inside the tightest bracket of a sign change
+    and not within 1e-3 of its width from an end; else regula falsi on that bracket,
+    and bisection when the bracket has not halved in two trials. ``guess`` in (0, s_b)
+    is corrected first. Stops at ``|phi| <= tol``, a bracket narrower than
+    ``1e-12 s_b``, or ``max_iter`` corrections."""
+    if not (np.isfinite(phi_a) and np.isfinite(phi_b)) or phi_a * phi_b > 0:
+        return None
+    if phi_a == 0 or phi_b == 0:
+        return None
+    pts = [(0.0, float(phi_a)), (float(s_b), float(phi_b))]
+    extra = [(float(s), float(p)) for s, p in known if np.isfinite(p)]
+    lo, hi = (0.0, float(phi_a)), (float(s_b), float(phi_b))   # phi(lo) phi(hi) < 0
+    best, widths = [], [abs(s_b)]
+    trial = guess if guess is not None and 0 < guess < s_b else None
+    for it in range(max_iter):
+        width = abs(hi[0] - lo[0])
+        if trial is None:
+            near = sorted(pts + extra, key=lambda p: abs(p[1]))
+            trial = _inverse_interpolation(near[:3])
+            if not np.isfinite(trial):
+                trial = _inverse_interpolation(near[:2])
+            a, b = min(lo[0], hi[0]), max(lo[0], hi[0])
+            margin = 1e-3 * width
+            if not (np.isfinite(trial) and a + margin < trial < b - margin):
+                trial = lo[0] - lo[1] * (hi[0] - lo[0]) / (hi[1] - lo[1])
+            if len(widths) >= 3 and widths[-1] > 0.5 * widths[-3]:
+                trial = 0.5 * (lo[0] + hi[0])
+        phi, data = value_at(trial)
+        if data is None or not np.isfinite(phi):
+            break
+        best.append((abs(phi), it, trial, data))
+        if abs(phi) <= tol:
+            break
+        pts.append((trial, float(phi)))
+        if phi * lo[1] < 0:
+            hi = (trial, float(phi))
+        else:
+            lo = (trial, float(phi))
+        widths.append(abs(hi[0] - lo[0]))
+        trial = None
+        if widths[-1] <= 1e-12 * abs(s_b):
+            break
+    if not best:
+        return None
+    _, _, s, data = min(best, key=lambda item: item[:2])
+    return s, data

@@ -70,6 +70,16 @@ class PeriodicGuess:
 # step test alone passed a point whose residual was not small against its terms.
 RELATIVE_RESIDUAL = 1e-8
 
+# choices made from df/dy's pattern alone (the linear solver, the state partition), per
+# (what, sizes, pattern): the same for every problem object of that pattern
+_PATTERN_CACHE: dict = {}
+
+
+def _pattern_key(coll) -> tuple:
+    """(n, bytes of df/dy's pattern) of a Collocation: the key of ``_PATTERN_CACHE``."""
+    return (coll.n, np.asarray(coll.S_rows, np.int64).tobytes(),
+            np.asarray(coll.S_cols, np.int64).tobytes())
+
 
 
 class PeriodicBVP:
@@ -181,13 +191,14 @@ class PeriodicBVP:
     def partition(self):
         """The ``partitioned.StatePartition`` of the problem's df/dy pattern for this
         ncol, or None when the dense condensation is as cheap (computed once per problem
-        and ncol, from the pattern alone)."""
-        cache = self.problem.__dict__.setdefault("_state_partition", {})
+        and ncol, from the pattern alone, and kept for every problem of that pattern in
+        the process: a sweep's jobs rebuild the same problem)."""
         m = self.coll.m
-        if m not in cache:
-            cache[m] = find_partition(self.coll.S_rows, self.coll.S_cols,
-                                      self.problem.n, m)
-        return cache[m]
+        key = ("partition", m) + _pattern_key(self.coll)
+        if key not in _PATTERN_CACHE:
+            _PATTERN_CACHE[key] = find_partition(self.coll.S_rows, self.coll.S_cols,
+                                                 self.problem.n, m)
+        return _PATTERN_CACHE[key]
 
     def _auto_solver(self, Y, T, p) -> str:
         """"splu" when the sparse LU factors of the collocation Jacobian's pattern hold
@@ -200,14 +211,16 @@ class PeriodicBVP:
         blocks, and SuperLU took 2.3-8.9 s per factorisation against 0.41 s condensed;
         chains of sparsely coupled modes (no fill: 6.0e4) are the other way round
         (0.009 s against 0.28 s). Judging by one point's df/dy instead, as before,
-        missed the fill made by the coupling within the collocation intervals."""
-        key = (self.coll.N, self.coll.m)
-        cache = self.problem.__dict__.setdefault("_linear_solver_of_mesh", {})
-        if key not in cache:
+        missed the fill made by the coupling within the collocation intervals. Kept per
+        pattern and mesh size for the process (``_PATTERN_CACHE``): 0.8-1 s per branch
+        job of a map on the 200-state model, whose every job rebuilds the problem."""
+        key = ("solver", self.coll.N, self.coll.m) + _pattern_key(self.coll)
+        if key not in _PATTERN_CACHE:
             lin = self.coll.linearize(Y, T, p, assemble=True)
             blocks = self.coll.N * (self.coll.m + 1) * self.problem.n ** 2
-            cache[key] = "splu" if lu_pattern_nnz(lin["J"]) <= blocks else "condensed"
-        return cache[key]
+            _PATTERN_CACHE[key] = "splu" if lu_pattern_nnz(lin["J"]) <= blocks \
+                else "condensed"
+        return _PATTERN_CACHE[key]
 
     def bordered(self, F: "Factorization", z=None) -> BorderedSolver:
         """BorderedSolver of F with the current phase and arclength rows."""

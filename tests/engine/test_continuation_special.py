@@ -123,3 +123,26 @@ def test_secant_locate_stays_in_its_bracket():
     assert s == pytest.approx(0.3, abs=1e-12)
     calls.clear()
     assert secant_locate(value_at, 1.0, 0.2, 0.7) is None and calls == []
+
+
+def test_interpolating_locate_finds_a_zero_near_one_end_of_a_long_bracket():
+    """A test function that rises steeply, then flattens (|mu| - 1 of a crossing pair
+    along a long step): phi(s) = 0.25 (1 - exp(-s / 20)) - 0.02 on (0, 300), zero at
+    s* = -20 ln(0.92) = 1.67. Inverse interpolation through the points nearest the zero reaches
+    |phi| <= 1e-11 in at most 6 corrections, each inside the bracket; a bracket
+    without a sign change gives None without correcting any point, as secant_locate."""
+    from gfb_casadi.continuation.bifurcation import interpolating_locate
+    calls = []
+
+    def phi(s):
+        return 0.25 * (1.0 - np.exp(-s / 20.0)) - 0.02
+
+    def value_at(s):
+        calls.append(s)
+        return phi(s), s
+    s, _ = interpolating_locate(value_at, 300.0, phi(0.0), phi(300.0))
+    assert s == pytest.approx(-20.0 * np.log(0.92), abs=1e-9)
+    assert abs(phi(s)) <= 1e-11 and len(calls) <= 6
+    assert all(0.0 < c < 300.0 for c in calls)
+    calls.clear()
+    assert interpolating_locate(value_at, 1.0, 0.2, 0.7) is None and calls == []

@@ -96,6 +96,19 @@ def mean_ring_threshold(data, delta, speed_range, n_speeds=17) -> float:
     return threshold_speed(speeds, values, refine=growth)
 
 
+def _campbell_tables(ctx, speeds):
+    """``model.bearing_tables`` at the synchronous whirl over ``speeds`` (rad/s), kept on
+    the run's context: a linear and a nonlinear map of one case compare with the same
+    Campbell speeds, and the foil tables (static film solutions at every speed) took
+    4-8 s each time."""
+    store = getattr(ctx, "__dict__", None)
+    cache = store.setdefault("_campbell_bearing_tables", {}) if store is not None else {}
+    key = np.asarray(speeds, float).tobytes()
+    if key not in cache:
+        cache[key] = pm.bearing_tables(ctx, speeds, log=ctx.log)
+    return cache[key]
+
+
 def campbell_comparison(ctx, spec, data, base, earlier=None) -> dict:
     """{dataset name: (value, units, description)}: critical speeds of the unexcited
     rotor on the linear-approach coefficients of the case's bearings (for the nonlinear
@@ -104,7 +117,7 @@ def campbell_comparison(ctx, spec, data, base, earlier=None) -> dict:
     at the map's own unexcited threshold speed (``modes_at``); plus the named
     ``campbell`` group's critical speeds when the file has them."""
     speeds = np.linspace(*spec.campbell_speed_range, spec.campbell_points)
-    low = pm.bearing_tables(ctx, speeds, log=ctx.log)
+    low = _campbell_tables(ctx, speeds)
     cb = campbell.campbell(pm.rotor_of(data), _bearings(low), speeds, spec.modes)
     crit = np.asarray(cb.critical_speeds, float)
     diff = float(crit[1] - crit[0]) if len(crit) >= 2 else float("nan")
