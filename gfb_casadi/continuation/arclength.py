@@ -5,9 +5,10 @@ with the factorisation made at the last point (which also gives its multipliers 
 tangent), the Jacobian factored again where they stop contracting (up to twice), the
 step halved if that fails too (Newton from the predictor without a factorisation);
 adaptive step (grow by 1.5 after at most 8 chord iterations, halve on failure, stop
-below ``ds_min`` with the reason recorded), special points located by secant in
-arclength, optional mesh adaptation every ``adapt_every`` steps, every point appended
-to HDF5 as computed, and ``resume_periodic`` to continue a branch stored in a file.
+below ``ds_min`` with the reason recorded), special points located by inverse
+interpolation in arclength (``bifurcation.interpolating_locate``), optional mesh
+adaptation every ``adapt_every`` steps, every point appended to HDF5 as computed, and
+``resume_periodic`` to continue a branch stored in a file.
 """
 from __future__ import annotations
 

@@ -9,7 +9,9 @@ Periodic orbits (multipliers ``mu``, the trivial one removed for autonomous prob
 - branch point: the sign of prod(mu_r - 1) changes without a fold (location: mu_r - 1).
 Equilibria (eigenvalues ``lam`` of df/dy): Hopf when the number of complex eigenvalues
 with positive real part changes (location: Re of the eigenvalue that crossed); fold
-from the tangent. Location is Brent's method in pseudo-arclength (``secant_locate``).
+from the tangent. Location in pseudo-arclength: inverse interpolation through the
+corrected points nearest the zero for orbits (``interpolating_locate``), Brent's method
+for equilibria (``secant_locate``).
 """
 from __future__ import annotations
 

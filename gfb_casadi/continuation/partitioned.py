@@ -16,8 +16,11 @@ border last, is block-arrowhead::
 with partial pivoting, then the border's Schur complement
 ``S = M_BB - sum_c M_Bc M_cc^-1 M_cB``; the transfer matrix ``Gamma_i`` (values at point
 m per unit start value) follows from one solve per component with the columns of
-``C0_c`` that are not zero. On the 200-state rotor-gas-film model (two films of 84
-states, ncol 4) this is about 5x fewer flops than the dense condensation.
+``C0_c`` that are not zero, and the values at points 1..m-1 per unit start value
+(``interior``) from the same solves, so that a solve needs one pass of interval solves,
+the cyclic system in the mesh values, and a product with ``interior``. On the 200-state
+rotor-gas-film model (two films of 84 states, ncol 4) this is about 5x fewer flops than
+the dense condensation.
 
 :func:`find_partition` chooses the border from df/dy's pattern alone (so the choice is
 the same on every machine and run): states by decreasing degree in the symmetrised
@@ -169,7 +172,9 @@ class PartitionedCondensedLU:
     units); period: T (model time); L, D: (m, m+1) basis values and derivatives at the
     collocation points; h: (N,) interval lengths in tau; idx: (N, m+1) global basis
     points of each interval; matvec: x -> dR/dY x.
-    Attributes: gammas (N, n, n), ``y_{i+1} = Gamma_i y_i``; reduced (CyclicLU).
+    Attributes: gammas (N, n, n), ``y_{i+1} = Gamma_i y_i``; interior (N, (m-1) n, n),
+    the values at basis points 1..m-1 per unit start value (row (j - 1) n + b: point j,
+    state b); reduced (CyclicLU).
     """
 
     def __init__(self, A, period, L, D, h, idx, part: StatePartition, matvec):
@@ -181,7 +186,6 @@ class PartitionedCondensedLU:
         W = -period * L
         inner, first = np.arange(1, m + 1), np.array([0])
         bd = part.border
-        self._A, self._Dh, self._TL = A, Dh, period * L
         pos = np.full(n, -1)
         pos[bd] = np.arange(bd.size)                 # state -> position in the border
         comps = []
@@ -197,6 +201,11 @@ class PartitionedCondensedLU:
         self._lu_c = [[None] * N for _ in comps]
         self._Y = [np.empty((N, m * c["s"].size, c["bcols"].size)) for c in comps]
         self._lu_S = [None] * N
+        flat = np.arange(m)[:, None] * n                               # point offsets
+        self._rows_B = (flat + bd[None, :]).ravel()
+        for c in comps:
+            c["rows"] = (flat + c["s"][None, :]).ravel()
+        self.interior = np.empty((N, (m - 1) * n, n))
         for i in range(N):
             Ai, Di = A[i], Dh[i]
             S = _blocks(Ai, Di, W, bd, bd, inner)                     # (m pB, m pB)
@@ -231,19 +240,24 @@ class PartitionedCondensedLU:
                 end = -(self._Y[ci][i][-p:] @ XB[c["bcols"]])         # (p, n)
                 end[:, c["q"]] -= Zs[ci][-p:]
                 gammas[i][c["s"]] = end
-        flat = np.arange(m)[:, None] * n                               # point offsets
-        self._rows_B = (flat + bd[None, :]).ravel()
-        self._comps = [{"rows": (flat + c["s"][None, :]).ravel(), "MBc": c["MBc"],
-                        "bcols": c["bcols"], "brows": c["brows"]} for c in comps]
-        # df/dy at every collocation point as one sparse (N m n, N n) matrix
-        pr, pc = part.pattern
-        ii, kk, jj = np.meshgrid(np.arange(N), np.arange(m), np.arange(pr.size),
-                                 indexing="ij")
-        self._A_sparse = sp.csr_matrix(
-            (A[:, :, pr, pc].ravel(), (((ii * m + kk) * n + pr[jj]).ravel(),
-                                       (ii * n + pc[jj]).ravel())), shape=(N * m * n, N * n))
+            self._interior_of(i, XB, Zs, comps)
+        self._comps = [{"rows": c["rows"], "MBc": c["MBc"], "bcols": c["bcols"],
+                        "brows": c["brows"]} for c in comps]
         self.gammas = gammas
         self.reduced = CyclicLU(gammas)
+
+    def _interior_of(self, i, XB, Zs, comps):
+        """Row i of ``interior``: the values at basis points 1..m-1 of interval i per
+        unit start value, from the border's XB (m pB, n) and each component's
+        ``-Y XB[bcols] - Z`` (Z on its start columns q)."""
+        m, pb = self.m, self.part.border.size
+        out = self.interior[i]
+        out[self._rows_B[:(m - 1) * pb]] = XB[:(m - 1) * pb]
+        for ci, c in enumerate(comps):
+            k = (m - 1) * c["s"].size
+            u = -(self._Y[ci][i][:k] @ XB[c["bcols"]])                # ((m-1) p, n)
+            u[:, c["q"]] -= Zs[ci][:k]
+            out[c["rows"][:k]] = u
 
     def _solve_intervals(self, R):
         """Values at basis points 1..m of every interval with start value 0.
@@ -273,26 +287,22 @@ class PartitionedCondensedLU:
             out[:, c["rows"]] = us[ci]
         return out
 
-    def _start_product(self, x):
-        """C0_i x_i (N, m n, k) for start values x (N, n, k): the point-0 columns,
-        ``Dh[i, k, 0] x_i - T L[k, 0] A_ik x_i`` (A_ik x_i by the sparse pattern)."""
-        N, m, n = self.N, self.m, self.n
-        k = x.shape[2]
-        Ax = (self._A_sparse @ x.reshape(N * n, k)).reshape(N, m, n, k)
-        out = self._Dh[:, :, 0, None, None] * x[:, None] - self._TL[None, :, 0, None, None] * Ax
-        return out.reshape(N, m * n, k)
-
     def solve(self, r):
+        """A^-1 r for r (N m n,) or (N m n, k): one pass of interval solves with start
+        value 0 (``_solve_intervals``), the cyclic system in the mesh values x_i, and
+        the interior values ``w_i + interior[i] x_i`` (a second pass of interval solves
+        with the start columns' products subtracted gave the same at twice the reads
+        of the LU factors)."""
         r = np.asarray(r, float)
         vec = r.ndim == 1
         N, m, n = self.N, self.m, self.n
         R = r.reshape(N, m * n, -1)
         k = R.shape[2]
-        g = self._solve_intervals(R)[:, (m - 1) * n:]                 # (N, n, k)
-        x0 = self.reduced.solve(g)                                    # (N, n, k)
+        W1 = self._solve_intervals(R)
+        x0 = self.reduced.solve(W1[:, (m - 1) * n:])                  # (N, n, k)
         W = np.empty((N, m * n, k))
         W[:, :n] = x0
-        W[:, n:] = self._solve_intervals(R - self._start_product(x0))[:, :(m - 1) * n]
+        W[:, n:] = W1[:, :(m - 1) * n] + np.matmul(self.interior, x0)
         if vec:
             return W.reshape(-1)
         return W.reshape(N * m * n, k)
