@@ -260,6 +260,9 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
     return s, data
 
 
+LOCAL_TRIALS = 3           # interpolations through the nearest points before Brent
+
+
 def _inverse_interpolation(points) -> float:
     """s at phi = 0 of the polynomial s(phi) through ``points`` [(s, phi)] (Lagrange
     form, 2 or 3 points with distinct phi), or nan."""
@@ -278,58 +281,67 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
                          tol: float = 1e-11, max_iter: int = 12,
                          guess: float | None = None, known=()):
     """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b), as
-    ``secant_locate`` (same arguments, result and refusals), by inverse interpolation
-    through the corrected points nearest the zero rather than through the bracket's
-    ends: a step of ds 337.5 past a Neimark-Sacker point 2.24 from its start had
-    phi = -1.2e-3 and +0.21 at its ends, and Brent's steps, anchored at the far end,
-    needed 5 corrections (|phi| 6.8e-4, 9.5e-5, 5.0e-7, 4.1e-10, 3.7e-14) where these
-    need 4.
+    ``secant_locate`` (same arguments, result and refusals), with one trial from the
+    points nearest the zero before Brent's method: Brent's first steps are anchored at
+    the bracket's ends, and a step of ds 337.5 past a Neimark-Sacker point 2.24 from its
+    start (phi = -1.2e-3 and +0.21 at the ends) took it 5 corrections (|phi| 6.8e-4,
+    9.5e-5, 5.0e-7, 4.1e-10, 3.7e-14) where this takes 4.
 
-    Each trial: the inverse quadratic (else linear) interpolation at phi = 0 through
-    the three (else two) points of smallest |phi| -- the bracket's ends and every
-    corrected point, ``known`` [(s, phi)] outside (0, s_b) too (the point before the
-    bracket) --, accepted when strictly inside the tightest bracket of a sign change
-    and not within 1e-3 of its width from an end; else regula falsi on that bracket,
-    and bisection when the bracket has not halved in two trials. ``guess`` in (0, s_b)
-    is corrected first. Stops at ``|phi| <= tol``, a bracket narrower than
-    ``1e-12 s_b``, or ``max_iter`` corrections."""
+    Trials: ``guess`` in (0, s_b) if given; then, up to ``LOCAL_TRIALS`` times and while
+    each cuts the smallest |phi| tenfold, the inverse quadratic (else linear)
+    interpolation at phi = 0 through the three (else two) points of smallest |phi| --
+    the bracket's ends, the corrected points and ``known`` [(s, phi)] outside (0, s_b)
+    (the point before the bracket) --, when strictly inside the tightest sign-change
+    bracket and not within 1e-3 of its width from an end; then Brent's method
+    (``scipy.optimize.brentq``) on that bracket, whose guarantee of convergence is
+    kept (on a flat function, s^3 - 1e-3, the local trials stop at once). Stops at
+    ``|phi| <= tol`` or ``max_iter`` corrections in all."""
     if not (np.isfinite(phi_a) and np.isfinite(phi_b)) or phi_a * phi_b > 0:
         return None
     if phi_a == 0 or phi_b == 0:
         return None
     pts = [(0.0, float(phi_a)), (float(s_b), float(phi_b))]
     extra = [(float(s), float(p)) for s, p in known if np.isfinite(p)]
-    lo, hi = (0.0, float(phi_a)), (float(s_b), float(phi_b))   # phi(lo) phi(hi) < 0
-    best, widths = [], [abs(s_b)]
-    trial = guess if guess is not None and 0 < guess < s_b else None
-    for it in range(max_iter):
-        width = abs(hi[0] - lo[0])
-        if trial is None:
-            near = sorted(pts + extra, key=lambda p: abs(p[1]))
-            trial = _inverse_interpolation(near[:3])
-            if not np.isfinite(trial):
-                trial = _inverse_interpolation(near[:2])
-            a, b = min(lo[0], hi[0]), max(lo[0], hi[0])
-            margin = 1e-3 * width
-            if not (np.isfinite(trial) and a + margin < trial < b - margin):
-                trial = lo[0] - lo[1] * (hi[0] - lo[0]) / (hi[1] - lo[1])
-            if len(widths) >= 3 and widths[-1] > 0.5 * widths[-3]:
-                trial = 0.5 * (lo[0] + hi[0])
-        phi, data = value_at(trial)
+    best = []
+    ends = {"lo": pts[0], "hi": pts[1]}            # phi(lo) phi(hi) < 0
+
+    def f(x):
+        for s, p in pts:
+            if s == x:
+                return p
+        if len(best) >= max_iter:
+            raise _Stop
+        phi, data = value_at(x)
         if data is None or not np.isfinite(phi):
-            break
-        best.append((abs(phi), it, trial, data))
+            raise _Stop
+        best.append((abs(phi), len(best), x, data))
         if abs(phi) <= tol:
-            break
-        pts.append((trial, float(phi)))
-        if phi * lo[1] < 0:
-            hi = (trial, float(phi))
-        else:
-            lo = (trial, float(phi))
-        widths.append(abs(hi[0] - lo[0]))
-        trial = None
-        if widths[-1] <= 1e-12 * abs(s_b):
-            break
+            raise _Stop
+        pts.append((x, float(phi)))
+        side = "hi" if phi * ends["lo"][1] < 0 else "lo"
+        ends[side] = (x, float(phi))
+        return phi
+
+    def local_trial():
+        near = sorted(pts + extra, key=lambda p: abs(p[1]))
+        trial = _inverse_interpolation(near[:3])
+        if not np.isfinite(trial):
+            trial = _inverse_interpolation(near[:2])
+        a, b = sorted((ends["lo"][0], ends["hi"][0]))
+        margin = 1e-3 * (b - a)
+        return trial if np.isfinite(trial) and a + margin < trial < b - margin else None
+    try:
+        if guess is not None and 0 < guess < s_b:
+            f(float(guess))
+        for _ in range(LOCAL_TRIALS):           # while they converge fast
+            trial, before = local_trial(), min(abs(p[1]) for p in pts)
+            if trial is None or abs(f(trial)) > 0.1 * before:
+                break
+        a, b = sorted((ends["lo"][0], ends["hi"][0]))
+        brentq(f, a, b, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
+               maxiter=max_iter)
+    except (_Stop, RuntimeError):
+        pass
     if not best:
         return None
     _, _, s, data = min(best, key=lambda item: item[:2])

@@ -128,21 +128,36 @@ def test_secant_locate_stays_in_its_bracket():
 def test_interpolating_locate_finds_a_zero_near_one_end_of_a_long_bracket():
     """A test function that rises steeply, then flattens (|mu| - 1 of a crossing pair
     along a long step): phi(s) = 0.25 (1 - exp(-s / 20)) - 0.02 on (0, 300), zero at
-    s* = -20 ln(0.92) = 1.67. Inverse interpolation through the points nearest the zero reaches
-    |phi| <= 1e-11 in at most 6 corrections, each inside the bracket; a bracket
-    without a sign change gives None without correcting any point, as secant_locate."""
-    from gfb_casadi.continuation.bifurcation import interpolating_locate
-    calls = []
+    s* = -20 ln(0.92) = 1.67; and a flat one, s^3 - 1e-3 on (0, 1). Each is located to
+    |phi| <= 1e-11 with every correction inside the bracket and no more corrections than
+    Brent's method (secant_locate) takes, with and without a guess and the point before
+    the bracket; a bracket without a sign change gives None without correcting any
+    point, as secant_locate."""
+    from gfb_casadi.continuation.bifurcation import interpolating_locate, secant_locate
 
-    def phi(s):
+    def steep(s):
         return 0.25 * (1.0 - np.exp(-s / 20.0)) - 0.02
 
-    def value_at(s):
-        calls.append(s)
-        return phi(s), s
-    s, _ = interpolating_locate(value_at, 300.0, phi(0.0), phi(300.0))
-    assert s == pytest.approx(-20.0 * np.log(0.92), abs=1e-9)
-    assert abs(phi(s)) <= 1e-11 and len(calls) <= 6
-    assert all(0.0 < c < 300.0 for c in calls)
-    calls.clear()
-    assert interpolating_locate(value_at, 1.0, 0.2, 0.7) is None and calls == []
+    def flat(s):
+        return s ** 3 - 1e-3
+    for phi, s_b, root, hints in (
+            (steep, 300.0, -20.0 * np.log(0.92), {"guess": 1.0, "known": [(-20.0, steep(-20.0))]}),
+            (steep, 300.0, -20.0 * np.log(0.92), {}),
+            (flat, 1.0, 0.1, {})):
+        counts = []
+        for locate in (interpolating_locate, secant_locate):
+            calls = []
+
+            def value_at(s):
+                calls.append(s)
+                return phi(s), s
+            kw = hints if locate is interpolating_locate else \
+                {k: v for k, v in hints.items() if k == "guess"}
+            s, _ = locate(value_at, s_b, phi(0.0), phi(s_b), **kw)
+            assert s == pytest.approx(root, abs=1e-9) and abs(phi(s)) <= 1e-11
+            assert all(0.0 < c < s_b for c in calls)
+            counts.append(len(calls))
+        assert counts[0] <= counts[1]
+    calls = []
+    assert interpolating_locate(lambda s: (calls.append(s), (s, s))[1], 1.0, 0.2,
+                                0.7) is None and calls == []
