@@ -49,6 +49,33 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   the code generation are met, the step, the bifurcation step and the map are not (see
   above for where their time goes; benchmarks/codegen_full.py gives the code
   generation's phases).
+  Speed pass of issue 14 (branch speed14; before/after back to back, two runs each,
+  load average 1.0-1.1 from another session; --skip-map --skip-codegen): plain step
+  0.376, 0.417 s -> 0.349, 0.313 s; bifurcation step 2.00, 2.44 s -> 2.00, 1.89 s; first
+  orbit unchanged. Components (best of 15-40): the partitioned solve 0.0085-0.0098 s ->
+  0.0057-0.0061 s (one pass of interval solves instead of two: the values at points
+  1..m-1 per unit start value are kept from the factorisation), the factorisation
+  0.123-0.132 s -> 0.119-0.126 s; the located Neimark-Sacker point takes 4 corrections
+  instead of 5 (interpolation through the points nearest the zero before Brent), at
+  2814.7377995539 rad/s (Brent: ...554578); a map's branch jobs no longer each pay
+  0.8-1 s for the fill count and the partition. The 175 rad/s branch of
+  branches_nonlinear alone: 385 s -> 372 s (load 1-2.5), the same 370 points and 14
+  special points. The map (commit 768c421, one run while another session ran at load
+  average 2-5): 1548 s, not comparable with the 911 s above (idle).
+  Where a plain step goes now (idle estimate from the components): factorisation 0.12 s
+  (component LUs 0.03, blocks 0.02, solves and Schur updates 0.03, cyclic elimination
+  0.03), 7-9 chord iterations of 0.007 s, Floquet 0.025 s, tangent 0.002 s; the
+  bifurcation step adds 4 corrected trial points of about 0.19 s each (factorisation,
+  multipliers, 2-4 chord iterations). The 175 rad/s branch of branches_nonlinear (about
+  400 s on one worker, a floor of the whole map with --jobs 2) does not stall: it leaves
+  the speed range after 370 points with 14 special points (12 folds, of small S-shaped
+  loops between 2649 and 2914 rad/s, and two Neimark-Sacker points); near each fold the
+  branch turns within ~1e-4 of arclength (the states are O(1), the speed in rad/s), so
+  the steps must shrink to that; 198 of its 568 corrector attempts fail (each after two
+  refactorisations; 83 others are rescued by one or two). Weighting the states by 100 in
+  the arclength norm took it through in 52 points (78 s) but found only 4 folds (one not
+  among the 12); by 10 it jumped onto the other sheet of the first fold, as a quadratic
+  predictor did. None of them is used.
 """
 from __future__ import annotations
 
