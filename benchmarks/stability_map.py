@@ -61,7 +61,9 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   0.8-1 s for the fill count and the partition. The 175 rad/s branch of
   branches_nonlinear alone: 385 s -> 372 s (load 1-2.5), the same 370 points and 14
   special points. The map (commit 768c421, one run while another session ran at load
-  average 2-5): 1548 s, not comparable with the 911 s above (idle).
+  average 2-5): 1548 s, not comparable with the 911 s above (idle); the final state, one
+  run at load 0.7-2.1: RESULT step_plain_s=0.326 step_bifurcation_s=1.974
+  first_orbit_s=2.71 map_s=962.7.
   Where a plain step goes now (idle estimate from the components): factorisation 0.12 s
   (component LUs 0.03, blocks 0.02, solves and Schur updates 0.03, cyclic elimination
   0.03), 7-9 chord iterations of 0.007 s, Floquet 0.025 s, tangent 0.002 s; the
