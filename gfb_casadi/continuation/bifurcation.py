@@ -9,7 +9,9 @@ Periodic orbits (multipliers ``mu``, the trivial one removed for autonomous prob
 - branch point: the sign of prod(mu_r - 1) changes without a fold (location: mu_r - 1).
 Equilibria (eigenvalues ``lam`` of df/dy): Hopf when the number of complex eigenvalues
 with positive real part changes (location: Re of the eigenvalue that crossed); fold
-from the tangent. Location is Brent's method in pseudo-arclength (``secant_locate``).
+from the tangent. Location in pseudo-arclength: inverse interpolation through the
+corrected points nearest the zero for orbits (``interpolating_locate``), Brent's method
+for equilibria (``secant_locate``).
 """
 from __future__ import annotations
 
@@ -249,6 +251,94 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
             g = f
             f = lambda s: known[s] if s in known else g(s)  # noqa: E731
         brentq(f, lo, hi, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
+               maxiter=max_iter)
+    except (_Stop, RuntimeError):
+        pass
+    if not best:
+        return None
+    _, _, s, data = min(best, key=lambda item: item[:2])
+    return s, data
+
+
+LOCAL_TRIALS = 3           # interpolations through the nearest points before Brent
+
+
+def _inverse_interpolation(points) -> float:
+    """s at phi = 0 of the polynomial s(phi) through ``points`` [(s, phi)] (Lagrange
+    form, 2 or 3 points with distinct phi), or nan."""
+    s = np.array([p[0] for p in points])
+    phi = np.array([p[1] for p in points])
+    if np.unique(phi).size < phi.size:
+        return float("nan")
+    total = 0.0
+    for j in range(len(points)):
+        others = np.delete(phi, j)
+        total += s[j] * float(np.prod(others / (others - phi[j])))
+    return float(total)
+
+
+def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
+                         tol: float = 1e-11, max_iter: int = 12,
+                         guess: float | None = None, known=()):
+    """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b), as
+    ``secant_locate`` (same arguments, result and refusals), with one trial from the
+    points nearest the zero before Brent's method: Brent's first steps are anchored at
+    the bracket's ends, and a step of ds 337.5 past a Neimark-Sacker point 2.24 from its
+    start (phi = -1.2e-3 and +0.21 at the ends) took it 5 corrections (|phi| 6.8e-4,
+    9.5e-5, 5.0e-7, 4.1e-10, 3.7e-14) where this takes 4.
+
+    Trials: ``guess`` in (0, s_b) if given; then, up to ``LOCAL_TRIALS`` times and while
+    each cuts the smallest |phi| tenfold, the inverse quadratic (else linear)
+    interpolation at phi = 0 through the three (else two) points of smallest |phi| --
+    the bracket's ends, the corrected points and ``known`` [(s, phi)] outside (0, s_b)
+    (the point before the bracket) --, when strictly inside the tightest sign-change
+    bracket and not within 1e-3 of its width from an end; then Brent's method
+    (``scipy.optimize.brentq``) on that bracket, whose guarantee of convergence is
+    kept (on a flat function, s^3 - 1e-3, the local trials stop at once). Stops at
+    ``|phi| <= tol`` or ``max_iter`` corrections in all."""
+    if not (np.isfinite(phi_a) and np.isfinite(phi_b)) or phi_a * phi_b > 0:
+        return None
+    if phi_a == 0 or phi_b == 0:
+        return None
+    pts = [(0.0, float(phi_a)), (float(s_b), float(phi_b))]
+    extra = [(float(s), float(p)) for s, p in known if np.isfinite(p)]
+    best = []
+    ends = {"lo": pts[0], "hi": pts[1]}            # phi(lo) phi(hi) < 0
+
+    def f(x):
+        for s, p in pts:
+            if s == x:
+                return p
+        if len(best) >= max_iter:
+            raise _Stop
+        phi, data = value_at(x)
+        if data is None or not np.isfinite(phi):
+            raise _Stop
+        best.append((abs(phi), len(best), x, data))
+        if abs(phi) <= tol:
+            raise _Stop
+        pts.append((x, float(phi)))
+        side = "hi" if phi * ends["lo"][1] < 0 else "lo"
+        ends[side] = (x, float(phi))
+        return phi
+
+    def local_trial():
+        near = sorted(pts + extra, key=lambda p: abs(p[1]))
+        trial = _inverse_interpolation(near[:3])
+        if not np.isfinite(trial):
+            trial = _inverse_interpolation(near[:2])
+        a, b = sorted((ends["lo"][0], ends["hi"][0]))
+        margin = 1e-3 * (b - a)
+        return trial if np.isfinite(trial) and a + margin < trial < b - margin else None
+    try:
+        if guess is not None and 0 < guess < s_b:
+            f(float(guess))
+        for _ in range(LOCAL_TRIALS):           # while they converge fast
+            trial, before = local_trial(), min(abs(p[1]) for p in pts)
+            if trial is None or abs(f(trial)) > 0.1 * before:
+                break
+        a, b = sorted((ends["lo"][0], ends["hi"][0]))
+        brentq(f, a, b, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
                maxiter=max_iter)
     except (_Stop, RuntimeError):
         pass
