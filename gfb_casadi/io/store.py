@@ -315,3 +315,17 @@ class JobStore:
     def clear(self) -> None:
         for p in self.path.glob("*.h5"):
             p.unlink()
+
+
+@contextlib.contextmanager
+def analysis_jobs(ctx, name: str):
+    """The run's JobStore of analysis ``name`` (its records survive a kill, for
+    ``--resume``), or a temporary one when the runner is called outside a run (ctx
+    without a ``store``)."""
+    store = getattr(ctx, "store", None)
+    if store is not None:
+        yield store.jobs(name)
+        return
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        yield JobStore(Path(tmp), ctx.log)

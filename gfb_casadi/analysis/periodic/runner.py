@@ -10,17 +10,14 @@ two-parameter boundary :mod:`.boundary`; branches are written by
 """
 from __future__ import annotations
 
-import contextlib
-import tempfile
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from gfb_casadi.analysis import AnalysisFailed
 from gfb_casadi.analysis.sweep import make_executor, run_sweep
 from gfb_casadi.io.results import write_dataset
-from gfb_casadi.io.store import JobStore
+from gfb_casadi.io.store import analysis_jobs
 
 from . import model as pm
 from .branch import branch_job, mesh_size as pm_mesh
@@ -167,25 +164,13 @@ def _write_records(group, records, jobstore, labels) -> list:
     return index
 
 
-@contextlib.contextmanager
-def _job_store(ctx, spec):
-    """The run's store of this sweep's job records (a temporary one when the runner is
-    called outside a run)."""
-    store = getattr(ctx, "store", None)
-    if store is not None:
-        yield store.jobs(spec.name)
-        return
-    with tempfile.TemporaryDirectory() as tmp:
-        yield JobStore(Path(tmp), ctx.log)
-
-
 def _run_jobs(ctx, spec, group, grid, jobs, labels, store_branches) -> tuple[list, list]:
     """Run the grid's branch jobs not already recorded and record each as it ends.
 
     grid [(delta, Omega_ex)], jobs (branch_job args), labels (str); store_branches:
     keep each successful branch. Returns (one _Record per grid entry, the branch index
     of each)."""
-    with _job_store(ctx, spec) as js:
+    with analysis_jobs(ctx, spec.name) as js:
         if not getattr(ctx, "resume", False):
             js.clear()
         records = [None] * len(grid)

@@ -12,9 +12,6 @@ recorded.
 """
 from __future__ import annotations
 
-import contextlib
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
@@ -23,23 +20,12 @@ from gfb_casadi.case.schema.quasi_periodic import check_unknowns
 from gfb_casadi.continuation import continue_torus, solve_torus
 from gfb_casadi.continuation.torus import Harmonics
 from gfb_casadi.io.results import write_dataset
-from gfb_casadi.io.store import JobStore
+from gfb_casadi.io.store import analysis_jobs
 from gfb_casadi.progress import LOGGER, Progress
 
 from . import points
 from .energy import energy_exchange
 from .model import TorusModel, torus_data
-
-
-@contextlib.contextmanager
-def _job_store(ctx, spec):
-    """The run's store of this analysis's point records (a temporary one outside a run)."""
-    store = getattr(ctx, "store", None)
-    if store is not None:
-        yield store.jobs(spec.name)
-        return
-    with tempfile.TemporaryDirectory() as tmp:
-        yield JobStore(Path(tmp), ctx.log)
 
 
 def _stored(js, k) -> tuple[list, dict | None]:
@@ -183,7 +169,7 @@ def run_quasi_periodic(ctx, spec, group) -> bool:
         progress = Progress(f"[{ctx.case.name}] {spec.name}", len(deltas) * (hi - lo),
                             "rad/s", emit=lambda line: LOGGER.info("%s", line))
     branches = []
-    with _job_store(ctx, spec) as js:
+    with analysis_jobs(ctx, spec.name) as js:
         if not getattr(ctx, "resume", False):
             js.clear()
         for k, d in enumerate(deltas):

@@ -334,6 +334,17 @@ class TransientSpec(_SystemKeys, _UnbalanceKeys, AnalysisSpec):
         return v
 
 
+def excited_model_rules(v, env, path):
+    """What the excited rotor's ``model`` needs of the case: static loads; ``linear``,
+    the linear-approach meshes; ``nonlinear``, a foil bearing with a ring on the rotor."""
+    _static_loads(env, path)
+    if v["model"] == "linear":
+        _linear_approach_meshes(env, path)
+    elif not any(b.ring is not None for b in _foil_bearings(env)):
+        raise CaseError(join(path, "model"), "model: nonlinear needs a foil bearing "
+                        "with a ring block on the rotor (bearings[i].ring)")
+
+
 PERIODIC_MODELS = ("linear", "nonlinear")
 DEFAULT_DELTA = 0.3
 
@@ -414,12 +425,7 @@ class _PeriodicKeys(AnalysisSpec):
                 else v["n_excitation_frequencies"])
         n_delta = len(v["deltas"]) if v["deltas"] is not None else 1
         check_branches(path, n_delta, n_ex, v["max_steps"])
-        _static_loads(env, path)
-        if v["model"] == "linear":
-            _linear_approach_meshes(env, path)
-        elif not any(b.ring is not None for b in _foil_bearings(env)):
-            raise CaseError(join(path, "model"), "model: nonlinear needs a foil bearing "
-                            "with a ring block on the rotor (bearings[i].ring)")
+        excited_model_rules(v, env, path)
         return v
 
     @property

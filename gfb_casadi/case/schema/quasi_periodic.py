@@ -8,9 +8,8 @@ import numpy as np
 from gfb_casadi.case.checks import CaseError, join
 
 from . import key
-from .analyses import (PERIODIC_MODELS, AnalysisSpec, ModulationSource, _either,
-                       _foil_bearings, _linear_approach_meshes, _only, _static_loads,
-                       _SystemKeys, _UnbalanceKeys, _unbalance_rules)
+from .analyses import (PERIODIC_MODELS, AnalysisSpec, ModulationSource, _either, _only,
+                       _SystemKeys, _UnbalanceKeys, _unbalance_rules, excited_model_rules)
 from .limits import MAX_MODES, MAX_SPEEDS, cost_error
 from gfb_casadi.models.bearings.foil.options import FOIL_TABLE_POINTS
 
@@ -117,12 +116,7 @@ class QuasiPeriodicSpec(_SystemKeys, _UnbalanceKeys, AnalysisSpec):
         on_rotor = [b.name for b in env.bearings if b.node is not None]
         if v["outputs"] is None and on_rotor:
             v["outputs"] = (f"bearing.{on_rotor[0]}.x", f"bearing.{on_rotor[0]}.y")
-        _static_loads(env, path)
-        if v["model"] == "linear":
-            _linear_approach_meshes(env, path)
-        elif not any(b.ring is not None for b in _foil_bearings(env)):
-            raise CaseError(join(path, "model"), "model: nonlinear needs a foil bearing "
-                            "with a ring block on the rotor (bearings[i].ring)")
+        excited_model_rules(v, env, path)
         return v
 
     @property
