@@ -63,9 +63,10 @@ def _amplitude(group, keys, out_dir):
         th = g.attrs.get("threshold_speed", np.nan)
         if np.isfinite(th):
             ax.axvline(th, color=c, lw=0.8, alpha=0.6)
-            ax.annotate(f"{_text(g.attrs.get('threshold_kind', ''))} {th:.5g}",
-                        (th, np.nanmax(amp)), fontsize=7, color=c, rotation=90,
-                        textcoords="offset points", xytext=(2, -60))
+            ax.annotate(f"{_text(g.attrs.get('threshold_kind', ''))} {th:.5g} rad/s",
+                        (th, 0.97), xycoords=ax.get_xaxis_transform(), fontsize=7,
+                        color=c, rotation=90, va="top", textcoords="offset points",
+                        xytext=(2, 0))
     wex = group.attrs.get("excitation_frequency", np.nan)
     return finish(fig, ax, group, out_dir, "amplitude", "rotor speed Omega (rad/s)",
                   f"{name}: (max - min) / 2 (um)",
