@@ -206,6 +206,20 @@ def quadratic_root(s_prev: float, phi_prev: float, s_b: float, phi_a: float,
     return inside[0] if len(inside) == 1 else None
 
 
+def _brent(f, a, b, s_b, max_iter):
+    """Brent's method on the bracket (a, b) of the arclength (0, s_b), to 1e-12 s_b."""
+    brentq(f, a, b, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
+           maxiter=max_iter)
+
+
+def _best(best):
+    """(s, data) of the corrected point of smallest |phi| (first on ties), or None."""
+    if not best:
+        return None
+    _, _, s, data = min(best, key=lambda item: item[:2])
+    return s, data
+
+
 def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
                   tol: float = 1e-11, max_iter: int = 12, guess: float | None = None):
     """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b).
@@ -250,14 +264,10 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
             known = {lo: phi_a if lo == 0.0 else phi, hi: phi_b if hi == s_b else phi}
             g = f
             f = lambda s: known[s] if s in known else g(s)  # noqa: E731
-        brentq(f, lo, hi, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
-               maxiter=max_iter)
+        _brent(f, lo, hi, s_b, max_iter)
     except (_Stop, RuntimeError):
         pass
-    if not best:
-        return None
-    _, _, s, data = min(best, key=lambda item: item[:2])
-    return s, data
+    return _best(best)
 
 
 LOCAL_TRIALS = 3           # interpolations through the nearest points before Brent
@@ -338,11 +348,7 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
             if trial is None or abs(f(trial)) > 0.1 * before:
                 break
         a, b = sorted((ends["lo"][0], ends["hi"][0]))
-        brentq(f, a, b, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
-               maxiter=max_iter)
+        _brent(f, a, b, s_b, max_iter)
     except (_Stop, RuntimeError):
         pass
-    if not best:
-        return None
-    _, _, s, data = min(best, key=lambda item: item[:2])
-    return s, data
+    return _best(best)
