@@ -206,6 +206,18 @@ def quadratic_root(s_prev: float, phi_prev: float, s_b: float, phi_a: float,
     return inside[0] if len(inside) == 1 else None
 
 
+def _corrected(value_at, s, tol, best):
+    """phi of the point corrected at arclength s, appended to ``best`` as (|phi|,
+    order, s, data); _Stop when it failed, is not finite, or meets ``tol``."""
+    phi, data = value_at(s)
+    if data is None or not np.isfinite(phi):
+        raise _Stop
+    best.append((abs(phi), len(best), s, data))
+    if abs(phi) <= tol:
+        raise _Stop
+    return phi
+
+
 def _brent(f, a, b, s_b, max_iter):
     """Brent's method on the bracket (a, b) of the arclength (0, s_b), to 1e-12 s_b."""
     brentq(f, a, b, xtol=1e-12 * max(abs(s_b), 1e-300), rtol=4 * np.finfo(float).eps,
@@ -249,13 +261,7 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
             return phi_a
         if s == s_b:
             return phi_b
-        phi, data = value_at(s)
-        if data is None or not np.isfinite(phi):
-            raise _Stop
-        best.append((abs(phi), len(best), s, data))
-        if abs(phi) <= tol:
-            raise _Stop
-        return phi
+        return _corrected(value_at, s, tol, best)
     lo, hi = 0.0, s_b
     try:
         if guess is not None and 0 < guess < s_b:
@@ -321,12 +327,7 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
                 return p
         if len(best) >= max_iter:
             raise _Stop
-        phi, data = value_at(x)
-        if data is None or not np.isfinite(phi):
-            raise _Stop
-        best.append((abs(phi), len(best), x, data))
-        if abs(phi) <= tol:
-            raise _Stop
+        phi = _corrected(value_at, x, tol, best)
         pts.append((x, float(phi)))
         side = "hi" if phi * ends["lo"][1] < 0 else "lo"
         ends[side] = (x, float(phi))

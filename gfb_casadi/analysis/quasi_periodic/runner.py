@@ -179,11 +179,11 @@ def run_quasi_periodic(ctx, spec, group) -> bool:
     if progress is not None:
         progress.close()
     _write(group, spec, tm, branches, deltas)
-    short = [f"delta {d:g}" for d, (recs, _) in zip(deltas, branches)
+    short = [f"delta {d:g} ({(end or {}).get('stop_reason', '')})"
+             for d, (recs, end) in zip(deltas, branches)
              if recs[-1]["parameter"] < hi and len(recs) < spec.max_steps + 1]
     if short:
-        raise AnalysisFailed(f"branches stopped short of the speed range: {', '.join(short)}"
-                             f" ({branches[0][1].get('stop_reason', '')})")
+        raise AnalysisFailed(f"branches stopped short of the speed range: {', '.join(short)}")
     return True
 
 
