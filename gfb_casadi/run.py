@@ -9,9 +9,14 @@ the PNG plots beside it. Each analysis ``type`` maps to a runner ``module:functi
 Runners write datasets with :func:`gfb_casadi.io.results.write_dataset` and report
 non-convergence by returning False; an exception in a runner marks that analysis failed
 and the run goes on with the next one.
+
+With ``jobs > 1`` (or a Dask ``scheduler``) the analyses run side by side in threads that
+take turns on one run lock and share one executor (:mod:`gfb_casadi.schedule`); with
+``jobs=1`` one after another. Either way the result file is the same.
 """
 from __future__ import annotations
 
+import contextlib
 import difflib
 import importlib
 import sys
@@ -62,6 +67,7 @@ class RunContext:
         self.resume = resume
         self.debug = debug
         self.store = None              # the run's records (io.store.RunStore)
+        self.schedule = None           # how the analyses run (schedule.Schedule)
         self._rotor = None
         self._reduced = None
         self._coefficients = {}
@@ -98,11 +104,34 @@ class RunContext:
         return Progress(f"[{self.case.name}] {label}", n, "job", every=0.0,
                         emit=lambda line: LOGGER.info("%s", line))
 
-    # -- the run's records
+    # -- the run's records and its shared executor
     def results(self, name: str):
         """The group of an analysis that finished earlier in this run, read-only, or
-        None (cases refer to earlier analyses: modulation_from, campbell)."""
-        return None if self.store is None else self.store.group(name)
+        None (cases refer to earlier analyses: modulation_from, campbell). In a
+        concurrent run, an earlier analysis still running is waited for (the run lock
+        released meanwhile, ``Schedule.await_finished``)."""
+        if self.store is None:
+            return None
+        if self.schedule is not None:
+            self.schedule.await_finished(name)
+        return self.store.group(name)
+
+    @property
+    def executor(self):
+        """The executor all the sweeps of a concurrent run share (None otherwise: each
+        sweep opens its own)."""
+        return None if self.schedule is None else self.schedule.executor()
+
+    def released(self):
+        """A context manager that releases the run lock while its block waits (for the
+        jobs of a sweep, ``run_sweep(wait=ctx.released)``); nothing in a sequential run."""
+        return contextlib.nullcontext() if self.schedule is None else \
+            self.schedule.released()
+
+    @property
+    def concurrent(self) -> bool:
+        """The analyses run side by side (``--jobs N > 1`` or ``--scheduler``)."""
+        return self.schedule is not None and self.schedule.concurrent
 
     # -- case look-ups
     def bearing(self, name: str):
@@ -277,11 +306,14 @@ def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
 
     The run's records live in ``<out_dir>/.<name>.run/`` until it ends (``io.store``):
     a killed run loses at most the analysis or branch job in progress, ``resume``
-    continues it, and ``<name>.h5`` is replaced only when the run ends. force: replace
+    continues it, and ``<name>.h5`` is replaced only when the run ends. With ``jobs > 1``
+    or a ``scheduler`` the analyses run concurrently on one shared executor
+    (:mod:`gfb_casadi.schedule`; the outcomes still in case order). force: replace
     a file at the result path that is not a gfb result. Raises CaseError (before any
     file is written) for an unknown ``--only`` name or an unusable output directory.
     """
     from gfb_casadi.io.store import RunStore, StoreError
+    from gfb_casadi.schedule import Schedule
     selected = select_analyses(case, only)
     runners = {a.name: runner_of(a.type) for a in selected}
     ctx = RunContext(case, out_dir, quiet=quiet, jobs=jobs, scheduler=scheduler,
@@ -291,10 +323,13 @@ def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
     except StoreError as err:
         raise CaseError(err.path, err.message) from None
     ctx.store = store
+    ctx.schedule = Schedule([a.name for a in selected], jobs=jobs, scheduler=scheduler)
+    specs = {a.name: a for a in selected}
     report = RunReport(store.final)
     try:
-        for spec in selected:
-            report.outcomes.append(_run_one(ctx, store, spec, runners[spec.name], plots))
+        with ctx.schedule:
+            report.outcomes = ctx.schedule.run(
+                lambda name: _run_one(ctx, store, specs[name], runners[name], plots))
         store.publish_final()
     finally:
         store.close()
@@ -336,5 +371,6 @@ def _run_one(ctx: RunContext, store, spec, runner, plots: bool) -> AnalysisOutco
             outcome.message = f"plotting failed: {type(err).__name__}: {err}"
             ctx.log(f"{spec.name}: {outcome.message}")
     ctx.log(f"{spec.name}: {'done' if outcome.success else 'FAILED'} in {elapsed:.2f} s"
+            + (" (wall time, alongside the other analyses)" if ctx.concurrent else "")
             + (f", {len(outcome.plots)} plot(s)" if outcome.plots else ""))
     return outcome

@@ -24,7 +24,7 @@ import multiprocessing
 import os
 import traceback
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any, Callable, ContextManager, Iterator, Sequence
 
 from gfb_casadi.progress import Progress
 
@@ -123,14 +123,27 @@ def make_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[cf.Ex
     context = multiprocessing.get_context("spawn")
     with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context,
                                 initializer=_set_worker_env) as pool:
-        yield pool
+        try:
+            yield pool
+        except BaseException:           # an interrupt: do not wait for the running jobs
+            _abandon(pool)
+            raise
+
+
+def _abandon(pool: cf.ProcessPoolExecutor) -> None:
+    """Cancel the pool's queued jobs and end its workers, so that the pool's shutdown
+    returns at once instead of waiting for the jobs in progress (their futures fail)."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.terminate()
 
 
 def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
               labels: Sequence[str] | None = None, executor: cf.Executor | None = None,
               progress=None,
               on_done: Callable[[JobOutcome], None] | None = None,
-              verdict: Callable[[Any], str | None] | None = None) -> list[JobOutcome]:
+              verdict: Callable[[Any], str | None] | None = None,
+              wait: Callable[[], ContextManager] | None = None) -> list[JobOutcome]:
     """Map ``func`` over ``job_args`` on ``executor`` and gather the outcomes.
 
     func: a picklable (module-level) function of one argument.
@@ -144,6 +157,9 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     order (for example to write it to a file at once, so an interrupted sweep keeps it).
     verdict: value -> None for a job that did its work, or why not (a job that returned
     normally with a result saying it failed is reported FAILED too).
+    wait: a context manager factory entered around each wait for the next job to end
+    (``RunContext.released``: the run lock is released there, so that the other
+    analyses of a run proceed meanwhile; ``on_done`` and the progress run outside it).
 
     Returns the outcomes in the order of ``job_args``.
     """
@@ -156,7 +172,8 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     if progress is not None and not hasattr(progress, "update"):
         progress = Progress("sweep", len(job_args), "job", emit=progress, bar=False,
                             every=0.0)
-    for done, (k, outcome) in enumerate(_completed(executor, func, job_args, labels), 1):
+    for done, (k, outcome) in enumerate(_completed(executor, func, job_args, labels,
+                                                           wait), 1):
         outcomes[k] = outcome
         why = outcome.error if not outcome.success else (
             verdict(outcome.value) if verdict is not None else None)
@@ -171,18 +188,25 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     return outcomes  # type: ignore[return-value]
 
 
-def _completed(executor, func, job_args, labels) -> Iterator[tuple[int, JobOutcome]]:
+def _completed(executor, func, job_args, labels,
+               wait=None) -> Iterator[tuple[int, JobOutcome]]:
     """(job index, outcome) as each job ends: one at a time in this process for the
-    serial executor, else in completion order."""
+    serial executor, else in completion order (jobs ending together: in job order).
+    All jobs are submitted before the first wait, each wait inside ``wait()``."""
     if isinstance(executor, _SerialExecutor):
         for k, a in enumerate(job_args):
             yield k, _call_job(func, k, labels[k], a)
         return
+    wait = wait if wait is not None else contextlib.nullcontext
     futures = {executor.submit(_call_job, func, k, labels[k], a): k
                for k, a in enumerate(job_args)}
-    for future in cf.as_completed(futures):
-        k = futures[future]
-        try:
-            yield k, future.result()
-        except Exception as exc:  # the worker itself died (e.g. killed, out of memory)
-            yield k, JobOutcome(k, labels[k], False, error=f"worker lost: {exc}")
+    pending = set(futures)
+    while pending:
+        with wait():
+            done, pending = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+        for future in sorted(done, key=futures.get):
+            k = futures[future]
+            try:
+                yield k, future.result()
+            except Exception as exc:  # the worker died (e.g. killed, out of memory)
+                yield k, JobOutcome(k, labels[k], False, error=f"worker lost: {exc}")

@@ -106,6 +106,7 @@ class RunStore:
         self.hash = results.model_hash(case.text)
         self._index = {a.name: k for k, a in enumerate(case.analyses)}
         self._open = {}
+        self._running = {}     # name -> (writer of its records so far, type), in progress
         self._check_paths(force)
         self._lock = self._take_lock()
         self._start(resume)
@@ -218,8 +219,11 @@ class RunStore:
         self.forget(spec.name)
         if self._path(spec.name).exists():         # an earlier, unsuccessful record
             self._path(spec.name).unlink()
-        with atomic_file(self._path(spec.name)) as f:
-            yield results.analysis_group(f, spec.name, spec.type)
+        try:
+            with atomic_file(self._path(spec.name)) as f:
+                yield results.analysis_group(f, spec.name, spec.type)
+        finally:
+            self._running.pop(spec.name, None)    # its record (or nothing) from now on
 
     def forget(self, name) -> None:
         f = self._open.pop(name, None)
@@ -240,12 +244,14 @@ class RunStore:
     # ------------------------------------------------------------------ publishing
     def _assemble(self, f, running=None):
         results.write_root(f, self.case, self.created)
+        running = running or {}
         for name, k in self._index.items():
             g = self.group(name)
             if g is not None:
                 f.copy(g, f, name=name)
-            elif running is not None and running[0] == name:
-                running[1](results.analysis_group(f, name, running[2]))
+            elif name in running:
+                write, type_ = running[name]
+                write(results.analysis_group(f, name, type_))
             if name in f:
                 # scales are object references, which a copy between files leaves
                 # dangling: attached here, in the file that keeps them; then the plots
@@ -255,10 +261,15 @@ class RunStore:
         views.set_root_default(f, list(self._index))
 
     def publish_partial(self, running=None) -> Path:
-        """``<name>.partial.h5`` from the finished records; running: (analysis name,
-        callable(group) writing its records so far, type) of the analysis in progress."""
+        """``<name>.partial.h5`` from the finished records and the records so far of
+        every analysis in progress. running: (analysis name, callable(group) writing its
+        records so far, type) of the calling one, kept until its record is committed
+        (``analysis``), so that the partial files published by the other analyses of a
+        concurrent run show it too. Called by one thread at a time (the run lock)."""
+        if running is not None:
+            self._running[running[0]] = (running[1], running[2])
         with atomic_file(self.partial) as f:
-            self._assemble(f, running)
+            self._assemble(f, dict(self._running))
         return self.partial
 
     def publish_final(self) -> Path:

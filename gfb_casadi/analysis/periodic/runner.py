@@ -84,15 +84,23 @@ def _with_progress(ctx, name, jobs, labels) -> list:
 
 def _sweep(ctx, name, jobs, labels, on_done=None, func=None, verdict=_failed):
     """Run the jobs (of ``func``, default :func:`branch_job`) through
-    :func:`run_sweep` with a progress over them."""
+    :func:`run_sweep` with a progress over them, on the run's shared executor when
+    there is one (``ctx.executor``; the run lock released while waiting for the jobs,
+    ``ctx.released``), else on an executor of its own."""
     func = func if func is not None else branch_job
     progress = ctx.sweep_progress(f"{name} sweep", len(jobs)) \
         if hasattr(ctx, "sweep_progress") else None
-    with make_executor(jobs=getattr(ctx, "jobs", 1) or 1,
-                       scheduler=getattr(ctx, "scheduler", None)) as ex:
+
+    def sweep(ex):
         return run_sweep(func, _with_progress(ctx, name, jobs, labels), labels,
                          executor=ex, progress=progress, on_done=on_done,
-                         verdict=verdict)
+                         verdict=verdict, wait=getattr(ctx, "released", None))
+    shared = getattr(ctx, "executor", None)
+    if shared is not None:
+        return sweep(shared)
+    with make_executor(jobs=getattr(ctx, "jobs", 1) or 1,
+                       scheduler=getattr(ctx, "scheduler", None)) as ex:
+        return sweep(ex)
 
 
 # ------------------------------------------------------------------ per-job records
