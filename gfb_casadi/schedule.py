@@ -173,7 +173,8 @@ class Schedule:
         for t in threads:
             t.start()
         for t in threads:
-            t.join()
+            while t.is_alive():       # in steps, to see a Ctrl-C whatever thread got it
+                t.join(0.1)
         for err in errors:
             if err is not None:
                 raise err

@@ -133,8 +133,9 @@ def make_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[cf.Ex
 def _abandon(pool: cf.ProcessPoolExecutor) -> None:
     """Cancel the pool's queued jobs and end its workers, so that the pool's shutdown
     returns at once instead of waiting for the jobs in progress (their futures fail)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # shutdown drops it
     pool.shutdown(wait=False, cancel_futures=True)
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
+    for process in processes:
         process.terminate()
 
 
