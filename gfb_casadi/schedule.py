@@ -68,8 +68,9 @@ class Schedule:
 
     # ------------------------------------------------------------------ executor
     def executor(self):
-        """The run's shared executor (``sweep.make_executor``), opened on first use, or
-        None when the run is sequential (each sweep then opens its own, as always)."""
+        """The run's shared executor (``sweep.make_executor``), opened on first use (by
+        an analysis holding the run lock: no race; a case without sweeps starts no pool),
+        or None when the run is sequential (each sweep then opens its own, as always)."""
         if not self.concurrent:
             return None
         if self._executor is None:
@@ -130,12 +131,11 @@ class Schedule:
             self._check()
 
     def stop(self) -> None:
-        """Stop the run (module docstring): no analysis runs main-process code after."""
-        if self.stopped or not self.concurrent:
-            self.stopped = True
-            return
-        self.stopped = True
-        self._cond.acquire(timeout=STOP_WAIT)       # kept: the run is over
+        """Stop the run (module docstring): no analysis runs main-process code after.
+        Called in the main thread, which never holds the run lock."""
+        was, self.stopped = self.stopped, True
+        if self.concurrent and not was:
+            self._cond.acquire(timeout=STOP_WAIT)   # kept: the run is over
 
     # ------------------------------------------------------------------ running
     def run(self, work: Callable[[str], object]) -> list:
@@ -178,6 +178,4 @@ class Schedule:
         for err in errors:
             if err is not None:
                 raise err
-        if self.stopped:
-            raise RunStopped
         return results

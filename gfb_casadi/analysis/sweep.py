@@ -173,8 +173,8 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     if progress is not None and not hasattr(progress, "update"):
         progress = Progress("sweep", len(job_args), "job", emit=progress, bar=False,
                             every=0.0)
-    for done, (k, outcome) in enumerate(_completed(executor, func, job_args, labels,
-                                                           wait), 1):
+    ended = _completed(executor, func, job_args, labels, wait)
+    for done, (k, outcome) in enumerate(ended, 1):
         outcomes[k] = outcome
         why = outcome.error if not outcome.success else (
             verdict(outcome.value) if verdict is not None else None)

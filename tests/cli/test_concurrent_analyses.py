@@ -239,3 +239,21 @@ def test_an_interrupt_keeps_what_a_killed_sequential_run_keeps(tmp_path, monkeyp
     assert [o.message for o in report.outcomes] == ["already done", "", ""]
     with h5py.File(tmp_path / "fake.h5", "r") as f:
         assert list(f) == ["a", "b", "c"] and np.all([f[n]["x"][0] == 1.0 for n in f])
+
+
+def test_the_partial_file_shows_every_running_analysis(tmp_path, monkeypatch):
+    shown = []
+
+    def running(ctx, spec, group):
+        def so_far(g):
+            write_dataset(g, "so_far", [1.0], "1", f"{spec.name}'s records so far")
+        partial = ctx.store.publish_partial(running=(spec.name, so_far, spec.type))
+        with h5py.File(partial, "r") as f:
+            shown.append((spec.name, sorted(n for n in f if "so_far" in f[n])))
+        with ctx.released():
+            time.sleep(0.3)                         # the later ones start meanwhile
+        write_dataset(group, "x", [1.0], "1", "x")
+        return True
+    _fake_runners(monkeypatch, {"a": running, "b": running, "c": running})
+    run_case(parse_case(FAKE), tmp_path, quiet=True, jobs=2, plots=False)
+    assert shown == [("a", ["a"]), ("b", ["a", "b"]), ("c", ["a", "b", "c"])]
