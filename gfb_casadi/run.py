@@ -46,6 +46,10 @@ RUNNERS = {
 }
 
 
+# the analysis types whose runners map jobs over the executor (analysis.sweep)
+SWEEPS = ("continuation", "stability_map")
+
+
 def runner_of(type_: str):
     """The runner function of an analysis type (its module imported on first use, so
     that a case imports only the analyses it runs)."""
@@ -323,7 +327,8 @@ def run_case(case: Case, out_dir, only=None, quiet: bool = False, jobs: int = 1,
     except StoreError as err:
         raise CaseError(err.path, err.message) from None
     ctx.store = store
-    ctx.schedule = Schedule([a.name for a in selected], jobs=jobs, scheduler=scheduler)
+    ctx.schedule = Schedule([a.name for a in selected], jobs=jobs, scheduler=scheduler,
+                            pool=any(a.type in SWEEPS for a in selected))
     specs = {a.name: a for a in selected}
     report = RunReport(store.final)
     try:

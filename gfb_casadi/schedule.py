@@ -33,6 +33,7 @@ them).
 from __future__ import annotations
 
 import contextlib
+import os
 import threading
 from typing import Callable, Sequence
 
@@ -53,8 +54,10 @@ class Schedule:
     executor); else sequential in the calling thread, no shared executor.
     """
 
-    def __init__(self, names: Sequence[str], jobs: int = 1, scheduler: str | None = None):
+    def __init__(self, names: Sequence[str], jobs: int = 1, scheduler: str | None = None,
+                 pool: bool = True):
         self.names = list(names)
+        self.pool = pool               # some analysis sweeps: open the executor at start
         self.jobs, self.scheduler = jobs, scheduler
         self.concurrent = jobs > 1 or bool(scheduler)
         self.stopped = False
@@ -68,9 +71,10 @@ class Schedule:
 
     # ------------------------------------------------------------------ executor
     def executor(self):
-        """The run's shared executor (``sweep.make_executor``), opened on first use (by
-        an analysis holding the run lock: no race; a case without sweeps starts no pool),
-        or None when the run is sequential (each sweep then opens its own, as always)."""
+        """The run's shared executor (``sweep.make_executor``), opened by ``run`` in the
+        main thread when some analysis sweeps (``pool``; its workers must not be started
+        by an analysis thread: ``sweep.start_workers``), else on first use; None when the
+        run is sequential (each sweep then opens its own, as always)."""
         if not self.concurrent:
             return None
         if self._executor is None:
@@ -79,11 +83,18 @@ class Schedule:
         return self._executor
 
     def __enter__(self):
+        """Concurrent: the main process's factorisations on one thread for the run
+        (``GFB_CASADI_THREADS``, unless set: the workers have the cores)."""
+        self._threads_env = os.environ.get("GFB_CASADI_THREADS")
+        if self.concurrent and self._threads_env is None:
+            os.environ["GFB_CASADI_THREADS"] = "1"
         return self
 
     def __exit__(self, *exc):
         """Close the executor; after an exception (an interrupt) stop first, so that the
         pool is shut down at once (queued jobs cancelled, workers ended)."""
+        if self.concurrent and self._threads_env is None:
+            os.environ.pop("GFB_CASADI_THREADS", None)
         if exc[0] is not None:
             self.stop()
         return self._stack.__exit__(*exc)
@@ -149,6 +160,8 @@ class Schedule:
         """
         if not self.concurrent:
             return [work(name) for name in self.names]
+        if self.pool:       # opened, and its workers started, by this (main) thread
+            self.executor()
         results: list = [None] * len(self.names)
         errors: list = [None] * len(self.names)
 

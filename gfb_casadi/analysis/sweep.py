@@ -28,7 +28,9 @@ from typing import Any, Callable, ContextManager, Iterator, Sequence
 
 from gfb_casadi.progress import Progress
 
-WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+# GFB_CASADI_THREADS: the workers share the cores already, so each factors the
+# collocation intervals on one thread (continuation.partitioned.threads)
+WORKER_ENV = {"GFB_CASADI_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1", "OMP_WAIT_POLICY": "passive"}
 
 
@@ -123,11 +125,30 @@ def make_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[cf.Ex
     context = multiprocessing.get_context("spawn")
     with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=context,
                                 initializer=_set_worker_env) as pool:
+        start_workers(pool, jobs)
         try:
             yield pool
         except BaseException:           # an interrupt: do not wait for the running jobs
             _abandon(pool)
             raise
+
+
+def _worker_pid() -> int:
+    return os.getpid()
+
+
+def start_workers(executor: cf.Executor, jobs: int) -> None:
+    """Start the ``jobs`` worker processes of a local pool now, from the calling thread
+    (a pool spawns them lazily, in the thread that submits; ``make_executor`` calls
+    this). A worker dies with the thread that started it (PR_SET_PDEATHSIG follows the
+    parent *thread*), so a pool shared by the analysis threads of a run must have its
+    workers started by the thread that opens it, the main one: workers started by the
+    first analysis's thread were killed when that analysis ended, and every job still
+    queued was lost. Submitted together, the no-op jobs find no idle worker and each
+    starts one."""
+    if isinstance(executor, cf.ProcessPoolExecutor):
+        for f in [executor.submit(_worker_pid) for _ in range(jobs)]:
+            f.result()
 
 
 def _abandon(pool: cf.ProcessPoolExecutor) -> None:

@@ -257,3 +257,28 @@ def test_the_partial_file_shows_every_running_analysis(tmp_path, monkeypatch):
     _fake_runners(monkeypatch, {"a": running, "b": running, "c": running})
     run_case(parse_case(FAKE), tmp_path, quiet=True, jobs=2, plots=False)
     assert shown == [("a", ["a"]), ("b", ["a", "b"]), ("c", ["a", "b", "c"])]
+
+
+def test_a_finished_analysis_does_not_take_the_shared_workers_with_it(tmp_path,
+                                                                      monkeypatch):
+    """A worker dies with the thread that started it (PR_SET_PDEATHSIG), so the shared
+    pool's workers must be started by the main thread: started by the first analysis's
+    thread, they were killed when it ended and the later analysis's queued jobs were
+    lost ("worker lost"). Here a's one short job ends long before b's four."""
+    from gfb_casadi.analysis.sweep import run_sweep
+    outcomes = {}
+
+    def sweep(durations):
+        def runner(ctx, spec, group):
+            out = run_sweep(time.sleep, durations, executor=ctx.executor,
+                            wait=ctx.released)
+            outcomes[spec.name] = [(o.success, o.error) for o in out]
+            write_dataset(group, "x", [1.0], "1", "x")
+            return True
+        return runner
+    monkeypatch.setattr(run_module, "SWEEPS", ("modal",))
+    _fake_runners(monkeypatch, {"a": sweep([0.05]), "b": sweep([0.6] * 4),
+                                "c": sweep([0.05])})
+    report = run_case(parse_case(FAKE), tmp_path, quiet=True, jobs=2, plots=False)
+    assert outcomes["b"] == [(True, "")] * 4, outcomes["b"]
+    assert report.success
