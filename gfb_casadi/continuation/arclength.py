@@ -2,10 +2,11 @@
 
 Tangent predictor; corrector: chord iterations
 with the factorisation made at the last point (which also gives its multipliers and
-tangent), the Jacobian factored again where they stop contracting (up to twice), the
+tangent), the Jacobian factored again where they stop contracting (once), the
 step halved if that fails too (Newton from the predictor without a factorisation);
-adaptive step (grow by 1.5 after at most 8 chord iterations, halve on failure, stop
-below ``ds_min`` with the reason recorded), special points located by inverse
+adaptive step (``ContinuationSettings.next_step``: 2x after at most 4 chord
+iterations, 1.5x after at most 8, unchanged after a failed attempt; halved on failure,
+stop below ``ds_min`` with the reason recorded), special points located by inverse
 interpolation in arclength (``bifurcation.interpolating_locate``), optional mesh
 adaptation every ``adapt_every`` steps, every point appended to HDF5 as computed, and
 ``resume_periodic`` to continue a branch stored in a file.
@@ -24,6 +25,22 @@ from .newton import LINALG_ERRORS
 from .settings import ContinuationSettings
 
 
+# refactorisations of a stalled chord corrector before the step is halved: one (of the
+# rules tried on the 175 rad/s branch of thesis_stability_nonlinear up to 2700 rad/s,
+# the fewest factorisations among those that kept its six folds: 386 for 214 points,
+# against 442-553 with two; a second one rarely rescued the step)
+REFACTOR = 1
+LOCATE_REFACTOR = 2        # for the corrected points of a special point's location
+# A fold's location stops after FOLD_STALL corrections in a row that did not halve the
+# smallest |tangent's parameter component| so far: near a sharp fold the component of
+# the unit tangent is computed to 5e-8-1e-6 only (the bordered system's condition), so
+# |phi| <= 1e-11 was never met and every fold took all 12 corrections (the first fold of
+# the 175 rad/s branch of thesis_stability_nonlinear: 6 now, the same fold to 1e-11
+# rad/s); a smooth fold still meets 1e-11 (its multiplier within 1e-9 of 1:
+# tests/engine/test_rounding.py).
+FOLD_STALL = 2
+
+
 class _Continuation:
     """State of one running continuation: bvp, current point, tangent, step, output."""
 
@@ -39,8 +56,10 @@ class _Continuation:
         self.s = float(branch.arclength[-1]) if len(branch) else 0.0
 
     # ------------------------------------------------------------------ points
-    def record(self, orbit, t, ds):
-        """Append a converged orbit with tangent t and step ds to file and memory."""
+    def record(self, orbit, t, ds, next_ds=None):
+        """Append a converged orbit with tangent t and step ds to file and memory;
+        next_ds: the step proposed from it (kept in the branch's attribute
+        ``next_step_size`` with the point, for ``resume_periodic``)."""
         self.s += abs(ds)
         point = {"parameter": orbit.params[self.settings.free], "period": orbit.period,
                  "multipliers": orbit.multipliers, "stable": orbit.stable,
@@ -51,6 +70,8 @@ class _Continuation:
                  "tangent": t, "orbits/state": orbit.state, "orbits/tau": orbit.tau,
                  "trivial_multiplier_error": orbit.trivial_multiplier_error}
         if self.writer is not None:
+            if next_ds is not None:
+                self.writer.group.attrs["next_step_size"] = float(next_ds)
             self.writer.append(point)
         append_point(self.branch, point)
         if self.on_point is not None:
@@ -70,7 +91,7 @@ class _Continuation:
             self.progress(msg)
 
     # ------------------------------------------------------------------ steps
-    def correct(self, z, t, ds, F=None, start=None):
+    def correct(self, z, t, ds, F=None, start=None, refactor=None):
         """Corrector from (z, t) at arclength ds: chord iterations with the
         factorisation F (at z, or at a point near the solution), refactored where they
         stall (``PeriodicBVP.solve_refactoring``), when F is given, else Newton, both
@@ -83,7 +104,8 @@ class _Continuation:
         res = None
         z0 = z + ds * t if start is None else start
         if F is not None:
-            res = bvp.solve_refactoring(F, z0, tol=st.tol, max_iter=3 * st.max_iter)
+            res = bvp.solve_refactoring(F, z0, tol=st.tol, max_iter=3 * st.max_iter,
+                                        refactor=REFACTOR if refactor is None else refactor)
             self.chord_iterations += res.iterations
         # Newton from the predictor only without a factorisation: after the chord
         # iterations and their refactorisations failed, it failed as well near a sharp
@@ -121,7 +143,11 @@ class _Continuation:
 
             def value_at(s):
                 start = near["z"] + (s - near["s"]) * near["t"]
-                res, F = self.correct(z_a, t_a, s, near["F"], start=start)
+                # a trial that fails leaves the point unlocated: a second
+                # refactorisation first (one lost the Neimark-Sacker point of the
+                # nonlinear map at dh/c 0.4, 390 rad/s)
+                res, F = self.correct(z_a, t_a, s, near["F"], start=start,
+                                      refactor=LOCATE_REFACTOR)
                 if not res.success:
                     return np.nan, None
                 orb = self.bvp.orbit(res.z, res, F)
@@ -141,16 +167,20 @@ class _Continuation:
                 guess = bif.quadratic_root(-h, phi_prev, ds, phi_a, phi_b)
                 known = [(-h, phi_prev)]
             best = bif.interpolating_locate(value_at, ds, phi_a, phi_b, guess=guess,
-                                            known=known)
+                                            known=known,
+                                            stall=FOLD_STALL if kind == "fold" else 0)
             if best is not None:
                 found.append((best[0], kind, best[1]))
         s_a = self.s
         for s, kind, (orb, t) in sorted(found, key=lambda item: abs(item[0])):
             self.s = s_a
             idx = self.record(orb, t, s)
+            if kind == "stability-loss":
+                kind = bif.loss_kind(orb.multipliers, self.auto)
             self.special(kind, idx, orb)
         self.s = s_a
-        return [k for k in kinds if k not in {f[1] for f in found}]
+        return [k for k in kinds if k not in {f[1] for f in found}
+                and k != "stability-loss"]
 
     def in_bounds(self, p) -> bool:
         for name, (lo, hi) in self.bounds.items():
@@ -162,7 +192,7 @@ class _Continuation:
     def run(self, max_steps: int, orbit_a) -> str:
         """Take up to ``max_steps`` steps from the current point; return the stop reason."""
         st = self.settings
-        steps = 0
+        steps = failures = 0
         while steps < max_steps:                # failed attempts do not count
             res, F = self.correct(self.z, self.t, self.ds, self.F)
             # a converged point also needs its residual small against its terms
@@ -171,21 +201,25 @@ class _Continuation:
                 why = res.message if orbit is None else orbit.message
                 self.log(f"  step {self.ds:.3g} failed ({why}); halving")
                 self.ds /= 2
+                failures += 1
                 if abs(self.ds) < st.ds_min:
                     return f"step size below ds_min ({st.ds_min:g}): {why}"
                 continue
             steps += 1
+            next_ds = st.next_step(self.ds, res.iterations, failures)
+            failures = 0
             t_new = self.bvp.tangent(self.bvp.bordered(F, res.z), self.t)
             missed = []
             if st.locate:
-                kinds = bif.detect_orbit(
-                    bif.orbit_signature(orbit_a.multipliers, self.auto),
-                    bif.orbit_signature(orbit.multipliers, self.auto), self.t[-1],
-                    t_new[-1])
+                sig_a = bif.orbit_signature(orbit_a.multipliers, self.auto)
+                sig_b = bif.orbit_signature(orbit.multipliers, self.auto)
+                kinds = bif.detect_orbit(sig_a, sig_b, self.t[-1], t_new[-1])
+                if bif.loss_without_kind(sig_a, sig_b, kinds):
+                    kinds = ["stability-loss"]
                 if kinds:
                     missed = self.locate_points(kinds, self.z, self.t, self.F, orbit_a,
                                                 self.ds, orbit, t_new)
-            idx = self.record(orbit, t_new, self.ds)
+            idx = self.record(orbit, t_new, self.ds, next_ds)
             for kind in missed:                 # detected but not located: keep at b
                 self.log(f"  {kind} detected but not located; recorded at point {idx}")
                 self.special(kind, idx, orbit)
@@ -194,8 +228,7 @@ class _Continuation:
                      f"ds = {self.ds:.3g}, newton {res.iterations}, "
                      f"{'stable' if orbit.stable else 'unstable'}")
             self.z, self.t, self.F, orbit_a = res.z, t_new, F, orbit
-            if res.iterations <= st.fast_iterations:
-                self.ds = float(np.sign(self.ds) * min(abs(self.ds) * 1.5, st.ds_max))
+            self.ds = next_ds
             if st.stop_on_loss and not orbit.stable and np.any(self.branch.stable):
                 return "stability lost (stop_on_loss)"
             if not self.in_bounds(self.bvp.unpack(self.z)[2]):
@@ -312,9 +345,12 @@ def resume_periodic(problem, target, max_steps=100, index=None, progress=None,
                       free=st.free, linear_solver=st.linear_solver)
     z = bvp.pack(old.state[-1][:-1], old.period[-1] if not problem.forced else None)
     t = old.tangent[-1]
-    ds = float(old.step_size[-1]) or st.ds_max / 10
-    if int(old.newton_iterations[-1]) <= st.fast_iterations:
-        ds = min(ds * 1.5, st.ds_max)                  # the rule of _Continuation.run
+    if "next_step_size" in g.attrs:                    # proposed with the last point
+        ds = float(g.attrs["next_step_size"])
+    else:                                              # a branch of an older version
+        ds = float(old.step_size[-1]) or st.ds_max / 10
+        if int(old.newton_iterations[-1]) <= st.fast_iterations:
+            ds = min(ds * 1.5, st.ds_max)
     if bounds is None:
         bounds = {k: tuple(v) for k, v in json.loads(str(attrs.get("bounds", "{}"))).items()}
     writer = _Reopened(fh, g)

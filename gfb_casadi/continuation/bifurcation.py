@@ -84,6 +84,27 @@ def detect_orbit(sig_a: dict, sig_b: dict, tp_a: float, tp_b: float) -> list[str
     return kinds
 
 
+def loss_without_kind(sig_a: dict, sig_b: dict, kinds) -> bool:
+    """The orbit turned unstable in the step (no unstable multiplier at a, some at b)
+    while no test function changed sign: two multipliers crossed together, e.g. a
+    complex pair that met on the negative real axis and left the circle as two real
+    ones below -1 within one step (prod(mu + 1) keeps its sign). Located then as a
+    "stability-loss" by ``max |mu| - 1`` and named after its critical multiplier
+    (``loss_kind``)."""
+    return not kinds and sig_a["n_unstable"] == 0 and sig_b["n_unstable"] > 0
+
+
+def loss_kind(mu: np.ndarray, autonomous: bool) -> str:
+    """The kind of bifurcation a multiplier of largest modulus on the unit circle
+    makes: "neimark-sacker" (complex), "period-doubling" (real, negative),
+    "branch-point" (real, positive)."""
+    mu = nontrivial(mu, autonomous)
+    lead = mu[np.argmax(np.abs(mu))]
+    if not _is_real(np.array([lead]))[0]:
+        return "neimark-sacker"
+    return "period-doubling" if lead.real < 0 else "branch-point"
+
+
 def _scaled_product(terms: np.ndarray) -> float:
     """The real product P of ``terms`` (closed under conjugation), formed in logarithms
     and clipped to +-1e300: smooth with simple zeros, and free of overflow."""
@@ -98,7 +119,8 @@ def _scaled_product(terms: np.ndarray) -> float:
 def orbit_test_value(kind: str, mu: np.ndarray, autonomous: bool, tp: float) -> float:
     """Scalar test function of ``kind`` that vanishes at the special point.
 
-    fold: the tangent's parameter component; period doubling: prod(mu + 1);
+    fold: the tangent's parameter component; stability loss (``loss_without_kind``):
+    max |mu| - 1; period doubling: prod(mu + 1);
     branch point: prod(mu - 1); Neimark-Sacker: prod(|mu_c|^2 - 1) over the complex
     pairs (one of each conjugate pair); the products over the nontrivial multipliers,
     scaled by ``_scaled_product``.
@@ -112,6 +134,8 @@ def orbit_test_value(kind: str, mu: np.ndarray, autonomous: bool, tp: float) -> 
     if kind == "fold":
         return float(tp)
     mu = nontrivial(mu, autonomous)
+    if kind == "stability-loss":
+        return float(np.max(np.abs(mu))) - 1.0
     if kind == "period-doubling":
         return _scaled_product(mu + 1)
     if kind == "branch-point":
@@ -295,7 +319,7 @@ def _inverse_interpolation(points) -> float:
 
 def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
                          tol: float = 1e-11, max_iter: int = 12,
-                         guess: float | None = None, known=()):
+                         guess: float | None = None, known=(), stall: int = 0):
     """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b), as
     ``secant_locate`` (same arguments, result and refusals), with one trial from the
     points nearest the zero before Brent's method: Brent's first steps are anchored at
@@ -311,7 +335,9 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
     bracket and not within 1e-3 of its width from an end; then Brent's method
     (``scipy.optimize.brentq``) on that bracket, whose guarantee of convergence is
     kept (on a flat function, s^3 - 1e-3, the local trials stop at once). Stops at
-    ``|phi| <= tol`` or ``max_iter`` corrections in all."""
+    ``|phi| <= tol``, ``max_iter`` corrections in all, or (``stall`` > 0) after that
+    many corrections in a row that did not halve the smallest ``|phi|`` so far (phi at
+    its noise: a fold's tangent component near a sharp fold, 5e-8-1e-6)."""
     if not (np.isfinite(phi_a) and np.isfinite(phi_b)) or phi_a * phi_b > 0:
         return None
     if phi_a == 0 or phi_b == 0:
@@ -319,6 +345,7 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
     pts = [(0.0, float(phi_a)), (float(s_b), float(phi_b))]
     extra = [(float(s), float(p)) for s, p in known if np.isfinite(p)]
     best = []
+    count = {"stall": 0}
     ends = {"lo": pts[0], "hi": pts[1]}            # phi(lo) phi(hi) < 0
 
     def f(x):
@@ -327,7 +354,11 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
                 return p
         if len(best) >= max_iter:
             raise _Stop
+        before = min((b[0] for b in best), default=np.inf)
         phi = _corrected(value_at, x, tol, best)
+        count["stall"] = count["stall"] + 1 if abs(phi) > 0.5 * before else 0
+        if stall and count["stall"] >= stall:
+            raise _Stop
         pts.append((x, float(phi)))
         side = "hi" if phi * ends["lo"][1] < 0 else "lo"
         ends[side] = (x, float(phi))

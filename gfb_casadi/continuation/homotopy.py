@@ -32,9 +32,13 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
     first solved by Newton at its own parameter values.
 
     param: a parameter name or index; tol: the corrector's relative step tolerance (as
-    ``solve_periodic``); max_steps: predictor-corrector steps at most (a target beyond a
-    fold in the parameter is not reached: 40 steps crept to a fifth of the way on the
-    ring-excited rotor at 570 rad/s); chord_iter: chord
+    ``solve_periodic``); max_steps: successful predictor-corrector steps at most, and
+    three times as many attempts (a target beyond a fold in the parameter is not
+    reached: 40 steps crept to a fifth of the way on the ring-excited rotor at 570
+    rad/s; counting the failed attempts too, as before, 4 of the 39 excited first
+    orbits of ``thesis_stability_nonlinear``'s nonlinear map ran out of steps after a
+    few halvings, and their fallback, Newton at tenths of the way, took 130-210
+    factorisations, now 34-44); chord_iter: chord
     iterations per step at most; min_fraction: give up when a step falls below this
     fraction of the whole way. Returns a PeriodicOrbit with Floquet multipliers,
     ``success`` False (never an exception) when the target is not reached, with the
@@ -60,9 +64,11 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
     except LINALG_ERRORS as exc:
         return bvp.orbit(z, NewtonResult(False, 3, f"singular start: {exc}", z, 0, np.inf))
     step = total
-    for _ in range(max_steps):
-        if value == target:
+    steps = attempts = 0
+    while value != target:
+        if steps >= max_steps or attempts >= 3 * max_steps:
             break
+        attempts += 1
         trial = target - value if abs(step) >= abs(target - value) else step
         dz = parameter_derivative(bvp, F, j)
         bvp.p[j] = value + trial if trial != target - value else target
@@ -85,10 +91,10 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
             continue
         z, F, res = r.z, Fn, r
         value = float(bvp.p[j])
+        steps += 1
         step = 2 * trial if r.iterations <= 8 else trial
-    else:
-        if value != target:
-            res = NewtonResult(False, 1, f"{problem.param_names[j]} reached only "
-                               f"{value:.10g} of {target:.10g} in {max_steps} steps", z,
-                               res.iterations, res.residual_norm)
+    if value != target and res.success:
+        res = NewtonResult(False, 1, f"{problem.param_names[j]} reached only "
+                           f"{value:.10g} of {target:.10g} in {steps} steps "
+                           f"({attempts} attempts)", z, res.iterations, res.residual_norm)
     return bvp.orbit(z, res, F)

@@ -189,7 +189,7 @@ class CyclicLU:
         A, B = -gammas[0], np.eye(n)
         self.perms, self.LU11, self.L21 = [], [], []        # LU11: L11 (unit) and U
         self.A1 = np.empty((max(N - 1, 0), n, n))           # x_0 columns of stage k
-        self.U1 = []                                        # x_{k+1} columns
+        self.U1 = []              # (columns, values): the nonzero x_{k+1} columns
         S = np.empty((2 * n, n), order="F")
         for k in range(1, N):
             S[:n] = B                                        # x_k columns
@@ -199,21 +199,34 @@ class CyclicLU:
                 raise sla.LinAlgError("dgetrf failed")
             perm = _permutation(piv, 2 * n)
             L11, L21 = np.asfortranarray(lu[:n]), np.asfortranarray(lu[n:])
-            # rows perm of [[A, 0], [0, I]] (columns x_0, x_{k+1}), top and bottom halves
-            Mt, Mb = np.zeros((n, 2 * n), order="F"), np.zeros((n, 2 * n), order="F")
-            for half, p in ((Mt, perm[:n]), (Mb, perm[n:])):
-                a = p < n
-                half[a, :n] = A[p[a]]
-                half[~a, p[~a]] = 1.0
+            # rows perm of [[A, 0], [0, I]] (columns x_0, x_{k+1}), top and bottom halves.
+            # The x_{k+1} columns of the top half are unit vectors where a row of the new
+            # equation was pivoted up (15-26 of 200 on the rotor-gas-film model), zero
+            # elsewhere: only those columns are solved and updated (a third of the
+            # flops of a stage saved; the zero columns stay exactly zero).
+            top, bot = perm[:n], perm[n:]
+            up = np.flatnonzero(top >= n)                   # top rows from the equation
+            cols = top[up] - n                              # their x_{k+1} columns
+            Mt = np.zeros((n, n + up.size), order="F")
+            a = top < n
+            Mt[a, :n] = A[top[a]]
+            Mt[up, n + np.arange(up.size)] = 1.0
             Y1, info = _trtrs(L11, Mt, lower=1, unitdiag=1, overwrite_b=1)
             _lapack_check(info, "cyclic elimination")
+            Mb = np.zeros((n, n + up.size), order="F")
+            b = bot < n
+            Mb[b, :n] = A[bot[b]]
             Y2 = _gemm(-1.0, L21, Y1, 1.0, Mb, overwrite_c=1)  # Mb - L21 Y1
             self.perms.append(perm)
             self.LU11.append(L11)
             self.L21.append(L21)
             self.A1[k - 1] = Y1[:, :n]
-            self.U1.append(np.ascontiguousarray(Y1[:, n:]))
-            A, B = Y2[:, :n], Y2[:, n:]
+            self.U1.append((cols, np.ascontiguousarray(Y1[:, n:])))
+            A = Y2[:, :n]
+            B = np.zeros((n, n))
+            stay = np.flatnonzero(~b)                       # bottom rows from the equation
+            B[stay, bot[stay] - n] = 1.0
+            B[:, cols] = Y2[:, n:]
         lu, piv = sla.lu_factor(A + B, check_finite=False)
         self.final = (lu, piv.astype(np.int32))
 
@@ -237,7 +250,8 @@ class CyclicLU:
             tops -= self.A1 @ x[0]
         nxt = x[0]
         for k in range(N - 1, 0, -1):
-            b = tops[k - 1] - self.U1[k - 1] @ nxt
+            cols, U = self.U1[k - 1]
+            b = tops[k - 1] - U @ nxt[cols]
             x[k], info = _trtrs(self.LU11[k - 1], b)
             nxt = x[k]
         return x

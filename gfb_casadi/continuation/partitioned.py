@@ -34,6 +34,8 @@ ill-conditioned (a pivot below ``RCOND_MIN`` times its largest entry) raises
 """
 from __future__ import annotations
 
+import concurrent.futures as cf
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,6 +153,35 @@ def _blocks(A, Dh, W, rows, cols, points):
     return out.reshape(m * len(rows), len(points) * len(cols))
 
 
+def threads() -> int:
+    """Threads for the intervals of a factorisation: ``GFB_CASADI_THREADS`` if set, else
+    up to 2 of the machine's cores (LAPACK releases the GIL: 1.6x on 2 cores for the
+    interval blocks). Set it to 1 where processes already share the cores (the sweep
+    workers do)."""
+    value = os.environ.get("GFB_CASADI_THREADS", "")
+    if value.strip().isdigit() and int(value) >= 1:
+        return int(value)
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+_POOL = {}
+
+
+def _map_intervals(func, N) -> None:
+    """func(i) for i = 0..N-1, on ``threads()`` threads (a pool kept for the process);
+    each call writes only its interval's slots, so the result does not depend on the
+    order in which the threads run. Exceptions are raised here."""
+    k = min(threads(), N)
+    if k <= 1:
+        for i in range(N):
+            func(i)
+        return
+    if k not in _POOL:
+        _POOL[k] = cf.ThreadPoolExecutor(max_workers=k, thread_name_prefix="gfb-lu")
+    for f in [_POOL[k].submit(func, i) for i in range(N)]:
+        f.result()
+
+
 def _getrf(a, what):
     lu, piv, info = lapack.dgetrf(a)
     if info != 0:
@@ -184,7 +215,6 @@ class PartitionedCondensedLU:
         self.idx = idx
         Dh = D[None, :, :] / h[:, None, None]                          # (N, m, m+1)
         W = -period * L
-        inner, first = np.arange(1, m + 1), np.array([0])
         bd = part.border
         pos = np.full(n, -1)
         pos[bd] = np.arange(bd.size)                 # state -> position in the border
@@ -196,7 +226,6 @@ class PartitionedCondensedLU:
             rows = (np.arange(m)[:, None] * bd.size + pos[br][None, :]).ravel()
             comps.append({"s": c, "q": q, "bc": bc, "br": br, "bcols": cols,
                           "brows": rows, "MBc": np.empty((N, rows.size, m * c.size))})
-        pb = bd.size
         gammas = np.empty((N, n, n))
         self._lu_c = [[None] * N for _ in comps]
         self._Y = [np.empty((N, m * c["s"].size, c["bcols"].size)) for c in comps]
@@ -206,45 +235,55 @@ class PartitionedCondensedLU:
         for c in comps:
             c["rows"] = (flat + c["s"][None, :]).ravel()
         self.interior = np.empty((N, (m - 1) * n, n))
-        for i in range(N):
-            Ai, Di = A[i], Dh[i]
-            S = _blocks(Ai, Di, W, bd, bd, inner)                     # (m pB, m pB)
-            RB = _blocks(Ai, Di, W, bd, np.arange(n), first)          # (m pB, n)
-            Zs = []
-            for ci, c in enumerate(comps):
-                Mcc = _blocks(Ai, Di, W, c["s"], c["s"], inner)
-                lu, piv = _getrf(Mcc, f"component block {ci} in interval {i}")
-                if _ill_conditioned(lu, Mcc):
-                    raise PartitionBreakdown(f"ill-conditioned component block {ci} "
-                                             f"in interval {i}")
-                self._lu_c[ci][i] = (lu, piv)
-                rhs = np.hstack([_blocks(Ai, Di, W, c["s"], c["bc"], inner),
-                                 _blocks(Ai, Di, W, c["s"], c["q"], first)])
-                MBc = c["MBc"][i]
-                MBc[...] = _blocks(Ai, Di, W, c["br"], c["s"], inner)
-                YZ, _ = lapack.dgetrs(lu, piv, rhs)
-                nb = c["bcols"].size
-                Y, Z = YZ[:, :nb], YZ[:, nb:]                         # (m p, .), (m p, |q|)
-                self._Y[ci][i] = Y
-                upd = MBc @ YZ                                # (m |br|, nb + |q|)
-                S[np.ix_(c["brows"], c["bcols"])] -= upd[:, :nb]
-                RB[np.ix_(c["brows"], c["q"])] -= upd[:, nb:]
-                Zs.append(Z)
-            luS = _getrf(S, f"border block in interval {i}")
-            self._lu_S[i] = luS
-            XB, _ = lapack.dgetrs(luS[0], luS[1], RB)
-            XB = -XB                                                  # (m pB, n)
-            gammas[i][bd] = XB[-pb:]
-            for ci, c in enumerate(comps):
-                p = c["s"].size
-                end = -(self._Y[ci][i][-p:] @ XB[c["bcols"]])         # (p, n)
-                end[:, c["q"]] -= Zs[ci][-p:]
-                gammas[i][c["s"]] = end
-            self._interior_of(i, XB, Zs, comps)
+        self._W, self._Dh = W, Dh
+        _map_intervals(lambda i: self._factor_interval(i, A[i], comps, gammas), N)
         self._comps = [{"rows": c["rows"], "MBc": c["MBc"], "bcols": c["bcols"],
                         "brows": c["brows"]} for c in comps]
         self.gammas = gammas
         self.reduced = CyclicLU(gammas)
+
+    def _factor_interval(self, i, Ai, comps, gammas):
+        """Interval i's component LUs, border Schur complement and LU, transfer matrix
+        ``gammas[i]`` and ``interior[i]`` (each interval's own slots only, so that the
+        intervals may run on threads)."""
+        m, n = self.m, self.n
+        W, Di = self._W, self._Dh[i]
+        inner, first = np.arange(1, m + 1), np.array([0])
+        bd = self.part.border
+        pb = bd.size
+        S = _blocks(Ai, Di, W, bd, bd, inner)                     # (m pB, m pB)
+        RB = _blocks(Ai, Di, W, bd, np.arange(n), first)          # (m pB, n)
+        Zs = []
+        for ci, c in enumerate(comps):
+            Mcc = _blocks(Ai, Di, W, c["s"], c["s"], inner)
+            lu, piv = _getrf(Mcc, f"component block {ci} in interval {i}")
+            if _ill_conditioned(lu, Mcc):
+                raise PartitionBreakdown(f"ill-conditioned component block {ci} "
+                                         f"in interval {i}")
+            self._lu_c[ci][i] = (lu, piv)
+            rhs = np.hstack([_blocks(Ai, Di, W, c["s"], c["bc"], inner),
+                             _blocks(Ai, Di, W, c["s"], c["q"], first)])
+            MBc = c["MBc"][i]
+            MBc[...] = _blocks(Ai, Di, W, c["br"], c["s"], inner)
+            YZ, _ = lapack.dgetrs(lu, piv, rhs)
+            nb = c["bcols"].size
+            Y, Z = YZ[:, :nb], YZ[:, nb:]                         # (m p, .), (m p, |q|)
+            self._Y[ci][i] = Y
+            upd = MBc @ YZ                                # (m |br|, nb + |q|)
+            S[np.ix_(c["brows"], c["bcols"])] -= upd[:, :nb]
+            RB[np.ix_(c["brows"], c["q"])] -= upd[:, nb:]
+            Zs.append(Z)
+        luS = _getrf(S, f"border block in interval {i}")
+        self._lu_S[i] = luS
+        XB, _ = lapack.dgetrs(luS[0], luS[1], RB)
+        XB = -XB                                                  # (m pB, n)
+        gammas[i][bd] = XB[-pb:]
+        for ci, c in enumerate(comps):
+            p = c["s"].size
+            end = -(self._Y[ci][i][-p:] @ XB[c["bcols"]])         # (p, n)
+            end[:, c["q"]] -= Zs[ci][-p:]
+            gammas[i][c["s"]] = end
+        self._interior_of(i, XB, Zs, comps)
 
     def _interior_of(self, i, XB, Zs, comps):
         """Row i of ``interior``: the values at basis points 1..m-1 of interval i per

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, fields
 
+import numpy as np
+
 LINEAR_SOLVERS = ("auto", "condensed", "partitioned", "splu")
 # the step grows by 1.5 after at most this many corrector iterations: chord (Anderson-
 # accelerated, contracting ~10x per iteration on a stiff gas-film model, which then needs
@@ -55,6 +57,20 @@ class ContinuationSettings:
     def fast_iterations(self) -> int:
         """The step grows by 1.5 after at most this many corrector iterations."""
         return CHORD_FAST if self.chord else NEWTON_FAST
+
+    def next_step(self, ds: float, iterations: int, failures: int) -> float:
+        """The step after a point reached with step ``ds`` in ``iterations`` corrector
+        iterations after ``failures`` failed (halved) attempts: unchanged right after a
+        failure (growing again at once failed again on the way into sharp folds, each
+        failure a wasted corrector); else 2x after at most half the fast-iteration
+        count (the iteration count grows only with the log of the predictor error, and
+        after each of the 12 sharp folds of the thesis rotor's 175 rad/s branch the
+        step regrew from 1e-4 in some 20 steps of 1.5x at 4-5 chord iterations each),
+        1.5x after at most ``fast_iterations``; at most ``ds_max``."""
+        fast = self.fast_iterations
+        grow = 1.0 if failures else 2.0 if iterations <= fast // 2 else \
+            1.5 if iterations <= fast else 1.0
+        return float(np.sign(ds) * min(abs(ds) * grow, self.ds_max))
 
     def attributes(self, orbit, problem, bounds: dict) -> dict:
         """The HDF5 attributes of a branch: these settings (``ds_max`` resolved) plus the

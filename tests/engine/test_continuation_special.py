@@ -161,3 +161,34 @@ def test_interpolating_locate_finds_a_zero_near_one_end_of_a_long_bracket():
     calls = []
     assert interpolating_locate(lambda s: (calls.append(s), (s, s))[1], 1.0, 0.2,
                                 0.7) is None and calls == []
+
+
+def test_two_pairs_leaving_together_are_located_as_a_stability_loss():
+    """Two identical decoupled oscillators x'' - 2 a x' + w0^2 x = cos(w t): both pairs
+    of multipliers exp((a +- i sqrt(w0^2 - a^2)) T) leave the unit circle at a = 0
+    exactly, together, so no Neimark-Sacker test sees one pair cross (the count of
+    complex multipliers outside changes by 4). The branch must still be unstable past
+    a = 0 only, with its loss located there (max |mu| - 1, ``loss_without_kind``) and
+    named by its critical multiplier: complex, a Neimark-Sacker point."""
+    y, p, t = ca.SX.sym("y", 4), ca.SX.sym("p", 2), ca.SX.sym("t")
+    a, w = p[0], p[1]
+    w0 = 1.7
+    rhs = ca.vertcat(y[1], 2 * a * y[1] - w0 ** 2 * y[0] + ca.cos(w * t),
+                     y[3], 2 * a * y[3] - w0 ** 2 * y[2] + ca.cos(w * t))
+    prob = OdeProblem(rhs, y, p, t=t, period=2 * ca.pi / w, param_names=["a", "w"],
+                      name="twin_pairs")
+    orbit = solve_periodic(prob, np.zeros((10, 4)), {"a": -0.1, "w": 1.0}, ntst=10,
+                           ncol=4)
+    assert orbit.success and orbit.stable
+    br = continue_periodic(prob, orbit, "a", ds=0.03, max_steps=20,
+                           bounds={"a": (-0.2, 0.1)})
+    assert [sp.kind for sp in br.special_points] == ["neimark-sacker"]
+    assert abs(br.special_points[0].parameter) < 1e-9
+    T = 2 * np.pi
+    expected = np.exp(1j * w0 * T)
+    mu = br.special_points[0].multipliers
+    assert np.max(np.abs(np.abs(mu) - 1.0)) < 1e-9         # both pairs on the circle
+    # at exp(+-i w0 T), to the collocation error of ntst 10, ncol 4 (7e-7)
+    assert np.sum(np.abs(mu - expected) < 1e-5) == 2
+    assert np.sum(np.abs(mu - np.conj(expected)) < 1e-5) == 2
+    assert br.stable[br.parameter < -1e-6].all() and not br.stable[br.parameter > 1e-6].any()

@@ -89,3 +89,26 @@ def test_homotopy_reaches_the_orbit_newton_finds_directly():
     assert moved.params["amp"] == 0.8
     np.testing.assert_allclose(moved.state, direct.state, atol=1e-9)
     np.testing.assert_allclose(moved.multipliers, direct.multipliers, atol=1e-9)
+
+
+def test_intervals_on_two_threads_give_bitwise_the_factorisation_of_one(monkeypatch):
+    """The intervals of a factorisation run on threads (``GFB_CASADI_THREADS``); each
+    writes only its own slots, so the transfer matrices and solves must be bitwise
+    those of one thread, whatever order the threads ran in."""
+    prob, n = two_groups("part_threads")
+    bvp = PeriodicBVP(prob, [0.5, 1.3], 6, 3)
+    rng = np.random.default_rng(1)
+    Y = 0.3 * rng.standard_normal((bvp.coll.n_points, n))
+    lin = bvp.coll.linearize(Y, None, np.array([0.5, 1.3]))
+    coll = bvp.coll
+    rhs = rng.standard_normal((bvp.nY, 2))
+    out = {}
+    for k in ("1", "2", "3"):
+        monkeypatch.setenv("GFB_CASADI_THREADS", k)
+        fac = PartitionedCondensedLU(coll.dense_jacobians(lin), lin["period"],
+                                     coll.basis.L, coll.basis.D, coll.h, coll.idx,
+                                     bvp.partition(), lambda x: coll.jacobian_vector(lin, x))
+        out[k] = (fac.gammas.copy(), fac.interior.copy(), fac.solve(rhs))
+    for k in ("2", "3"):
+        for a, b in zip(out["1"], out[k]):
+            assert np.array_equal(a, b)
