@@ -78,6 +78,16 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   the arclength norm took it through in 52 points (78 s) but found only 4 folds (one not
   among the 12); by 10 it jumped onto the other sheet of the first fold, as a quadratic
   predictor did. None of them is used.
+  Third pass (idle machine; docs/numerics.md "Performance of the nonlinear
+  continuation"): RESULT step_plain_s=0.219 step_bifurcation_s=1.153 first_orbit_s=1.66
+  map_s=462.8 codegen_full_s=9.0 (factorisation threads 2; the map's workers 1 each).
+  The map's analyses share the workers (gfb_casadi/schedule.py); the step doubles after
+  fast corrections and stays after a halving; one refactorisation per stalled chord;
+  folds stop at their tangent's noise; losses without a sign change located in the
+  step; located thresholds not solved again; the ring homotopy counts successful steps;
+  the intervals of a factorisation on 2 threads (0.105 -> 0.074 s) and the cyclic
+  elimination on the nonzero columns only (0.03 -> 0.018 s). The map is the same: its
+  thresholds within 0.015 rad/s, the same anti-resonance figures.
 """
 from __future__ import annotations
 
@@ -298,6 +308,9 @@ def nonlinear_main(args):
     """The nonlinear figures, then ``RESULT step_plain_s=.. step_bifurcation_s=..
     first_orbit_s=.. map_s=.. codegen_full_s=..`` as the last line (``skipped`` for a
     figure left out)."""
+    from gfb_casadi.continuation.partitioned import threads
+    print(f"factorisation threads: {threads()} (GFB_CASADI_THREADS; the map's workers "
+          "use 1 each)", flush=True)
     spt, n, how, first, npt = nonlinear_step_time(args.nonlinear_case)
     print(f"nonlinear ring-excited model: {n} states, {spt:.3f} s per continuation "
           f"step (ntst 12, ncol 4, Floquet {how}, {npt} points); first orbit "

@@ -7,7 +7,7 @@
 #  - map_nonlinear: the transient GFB models with the rings moving the foil base
 #    (thesis 2.5.6-2.5.8); delta is each ring's dh/c of (2.3.4). Its unexcited threshold
 #    is about 2.3e3 rad/s (linear approach: 10.8e3), see cases/thesis_stability_fig433.yaml.
-# Run:  gfb run cases/thesis_stability_nonlinear.yaml --out out/ --jobs 2  (about 15 min: 911 s measured)
+# Run:  gfb run cases/thesis_stability_nonlinear.yaml --out out/ --jobs 2  (about 8 min: 463 s measured)
 name: thesis_stability_nonlinear
 rotor:
   materials:
@@ -49,7 +49,6 @@ bearings:
     ring: {inner_radius: 0.02, outer_radius: 0.025, width: 0.03, youngs_modulus: 2.1e11,
            poisson_ratio: 0.3}
 analyses:
-  - {name: campbell, type: campbell, speed_range: [200.0, 3000.0], n_speeds: 29, modes: 8}
   # Fig 4.3.1 for the nonlinear model: periodic branches (max/min of the journal's x in
   # GFB 1), delta 0.2, at three excitation frequencies
   - name: branches_nonlinear
@@ -61,7 +60,11 @@ analyses:
     ds: 100.0
     ncol: 4
     max_frequency: 1500.0
+    max_steps: 700             # the 175 rad/s branch turns at 12 sharp folds (400-500 points)
     outputs: [bearing.gfb1.x]
+  # after branches_nonlinear, whose long 175 rad/s branch then starts at once with
+  # --jobs N (the analyses run side by side in case order; campbell runs in-process)
+  - {name: campbell, type: campbell, speed_range: [200.0, 3000.0], n_speeds: 29, modes: 8}
   - name: map_linear
     type: stability_map
     model: linear

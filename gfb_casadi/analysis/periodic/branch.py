@@ -27,20 +27,24 @@ COMPLETE = ("parameter left its bounds", "stability lost (stop_on_loss)")
 
 
 def threshold(parameter, stable, special_points, lo=None):
-    """First loss of stability along a branch ordered by ``parameter``.
+    """First loss of stability along a branch, in the order of its points (the order
+    of the continuation: a run-up from the branch's start).
 
-    parameter (n,), stable (n,) bool, special_points [SpecialPoint]. Returns
-    (value, kind): the located special point at the first stable -> unstable change
-    (kind of that point), else the midpoint between the two samples ("bracket"); the
-    branch's start if unstable from the start ("unstable_from_start"); (nan, "none") when
-    stable throughout. Points below ``lo`` are ignored.
+    parameter (n,), stable (n,) bool, special_points [SpecialPoint] (``index``: the
+    point it was recorded as). Returns (value, kind): the located special point at the
+    first stable -> unstable change (kind of that point), else the midpoint between the
+    two samples ("bracket"); the branch's start if unstable from the start
+    ("unstable_from_start"); (nan, "none") when stable throughout. Points below ``lo``
+    are ignored. Along the points, not sorted by parameter: on a branch with folds the
+    sort mixed the sheets of an S-shaped loop (the 175 rad/s branch of
+    ``cases/thesis_stability_nonlinear.yaml`` has six), where the run-up loses
+    stability at the first fold it meets.
     """
-    parameter, stable = np.asarray(parameter, float), np.asarray(stable, bool)
-    order = np.argsort(parameter, kind="stable")
-    p, s = parameter[order], stable[order]
+    p, s = np.asarray(parameter, float), np.asarray(stable, bool)
+    index = np.arange(len(p))
     if lo is not None:
         keep = p >= lo - 1e-9
-        p, s = p[keep], s[keep]
+        p, s, index = p[keep], s[keep], index[keep]
     if not len(p):
         return float("nan"), "none"
     if not s[0]:
@@ -49,13 +53,12 @@ def threshold(parameter, stable, special_points, lo=None):
     if not len(bad):
         return float("nan"), "none"
     k = bad[0]
-    a, b = p[k - 1], p[k]
-    inside = [sp for sp in special_points if sp.kind in LOSS_KINDS
-              and a - 1e-9 <= sp.parameter <= b + 1e-9]
+    pair = (index[k - 1], index[k])
+    inside = [sp for sp in special_points if sp.kind in LOSS_KINDS and sp.index in pair]
     if inside:
-        sp = min(inside, key=lambda q: q.parameter)
+        sp = min(inside, key=lambda q: q.index)
         return float(sp.parameter), sp.kind
-    return float(0.5 * (a + b)), "bracket"
+    return float(0.5 * (p[k - 1] + p[k])), "bracket"
 
 
 def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
@@ -82,7 +85,8 @@ def first_orbit(prob, model, guess, params, period, ntst, ncol):
     the rings moving: the unexcited orbit (the equilibrium, ``delta`` 0) carried to
     ``delta`` by the engine's homotopy (``continuation.continue_to``: the linear
     response as the first predictor, chord corrections), and, should that fail, Newton
-    from the static guess, then smaller ring amplitudes (``_amplitude_ramp``)."""
+    at tenths of the ring amplitude (``_amplitude_ramp``), then Newton from the static
+    guess at the whole amplitude."""
     nonlinear = isinstance(model, pm.NonlinearExcited)
     if params["delta"] > 0 and nonlinear:
         base = solve_periodic(prob, guess, dict(params, delta=0.0), period=period,
@@ -91,46 +95,54 @@ def first_orbit(prob, model, guess, params, period, ntst, ncol):
             orbit = continue_to(prob, base, "delta", params["delta"])
             if orbit.success:
                 return orbit
-    orbit = solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
-    if not orbit.success and params["delta"] > 0 and nonlinear:
-        orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
-    return orbit
+            # where the homotopy failed, the ramp found 7 of the 13 first orbits of the
+            # nonlinear map of thesis_stability_nonlinear and Newton from the static
+            # guess at the whole ring amplitude 1 (20-30 factorisations each): the
+            # ramp first
+            orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
+            if orbit.success:
+                return orbit
+        return solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
+    return solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
 
 
 def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-6):
     """Threshold speed by Brent's method on ``growth`` between the last stable and the
-    first unstable point of the branch (orbits solved at fixed speed, each from the
-    branch's orbit at the last stable point, independent of the engine's special-point
-    location). When the last stable or the first unstable point is the located
-    bifurcation itself (growth there +-1e-12), that point is the answer, or the stable
-    point before it is taken. Returns nan when there is no such bracket."""
+    first unstable point along the branch (orbits solved at fixed speed, each from the
+    branch's orbit at the last stable point): for a loss that the engine detected by
+    the multipliers' moduli but could not locate as a special point (kind "bracket").
+    When the first unstable point's growth is +-1e-12 (a located point), it is the
+    answer. Returns nan when there is no such bracket or an orbit inside is not found."""
     p, st = np.asarray(branch.parameter), np.asarray(branch.stable, bool)
-    order = np.argsort(p, kind="stable")
-    p, st = p[order], st[order]
     bad = np.nonzero(~st)[0]
     if not len(bad) or bad[0] == 0:
         return float("nan")
     k = bad[0]
-    start = (branch.tau[order[k - 1]], branch.state[order[k - 1]])
+    start = (branch.tau[k - 1], branch.state[k - 1])
 
     def f(speed):
         return growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=start)
-    # the last stable point first: when it is the located loss itself (growth +-1e-12
-    # there), the first unstable one need not be solved again
     a, fa = p[k - 1], f(p[k - 1])
     if abs(fa) < 1e-9:
         return float(a)
     b, fb = p[k], f(p[k])
     if abs(fb) < 1e-9:
         return float(b)
-    if not fa * fb <= 0 and k >= 2:        # no sign change (or nan): one point lower
-        a, fa = p[k - 2], f(p[k - 2])
     if not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
         return float("nan")
+    lo, hi = sorted((a, b))
     try:
-        return float(brentq(f, a, b, xtol=xtol, rtol=1e-12))
+        return float(brentq(f, lo, hi, xtol=xtol, rtol=1e-12))
     except ValueError:          # an orbit not found inside (e.g. at a branch point)
         return float("nan")
+
+
+def _unlocated(branch, value) -> bool:
+    """The special point at ``value`` (rad/s) was detected but not located: the engine
+    recorded it at the unstable end of its step (a located one sits on the unit circle
+    and counts as stable), so its speed is only the step's end."""
+    at = [sp for sp in branch.special_points if sp.parameter == value]
+    return bool(at) and not bool(branch.stable[at[0].index])
 
 
 def mesh_size(args, wex) -> int:
@@ -218,7 +230,10 @@ def branch_job(args: dict) -> dict:
     values = np.einsum("ok,ptk->pto", O, branch.state)
     located, kind = threshold(branch.parameter, branch.stable, branch.special_points)
     th = located
-    if kind not in ("none", "unstable_from_start") and args.get("refine", True):
+    # a located special point is the zero of its test function to 1e-11 (folds 1e-5 in
+    # the tangent): solving orbits at fixed speed again around it (1-10 Newton solves
+    # of 2-6 factorisations each) only repeated it
+    if (kind == "bracket" or _unlocated(branch, located)) and args.get("refine", True):
         xtol = 1e-6 if not nonlinear else 1e-5 * lo        # rad/s (nonlinear: 4 s/orbit)
         refined = refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol,
                                    xtol=xtol)
