@@ -20,26 +20,10 @@ from gfb_casadi.case import parse_case
 from gfb_casadi.io.results import write_dataset
 from gfb_casadi.run import run_case
 
-from test_kill import same_results
+from test_kill import CASE as KILL_CASE, same_results
 
-ROTOR = """\
-rotor:
-  materials:
-    steel: {youngs_modulus: 211.0e9, shear_modulus: 81.2e9, density: 7810.0}
-  shaft:
-    - {length: 0.5, outer_diameter: 0.05, elements: 2}
-    - {length: 0.5, outer_diameter: 0.05, elements: 2}
-  disks:
-    - {node: 2, mass: 20.0, polar_inertia: 0.20, diametral_inertia: 0.11}
-  reduction: {method: guyan, masters: [2]}
-bearings:
-  - {name: left, node: 0, type: linear, speeds: [0.0, 4000.0],
-     stiffness: [[[1.0e7, 0.0], [0.0, 1.2e7]], [[1.0e7, 4.0e6], [-4.0e6, 1.2e7]]],
-     damping: [[1.0e3, 0.0], [0.0, 1.0e3]]}
-  - {name: right, node: 4, type: linear, speeds: [0.0, 4000.0],
-     stiffness: [[[1.0e7, 0.0], [0.0, 1.2e7]], [[1.0e7, 4.0e6], [-4.0e6, 1.2e7]]],
-     damping: [[1.0e3, 0.0], [0.0, 1.0e3]]}
-"""
+# the rotor on two linear bearings of tests/cli/test_kill.py
+ROTOR = KILL_CASE[KILL_CASE.index("rotor:"):KILL_CASE.index("analyses:")]
 # two sweeps (3 and 4 branch jobs) around an in-process analysis the map refers to
 CASE = "name: conc\n" + ROTOR + """\
 analyses:
