@@ -29,3 +29,18 @@ def test_a_loss_without_a_located_point_is_a_bracket_between_its_samples():
     assert threshold(speed, [False, True, True], []) == (2000.0, "unstable_from_start")
     value, kind = threshold(speed, [True] * 3, [])
     assert np.isnan(value) and kind == "none"
+
+
+def test_a_point_recorded_at_the_unstable_end_of_its_step_counts_as_unlocated():
+    """The engine records a detected special point it could not locate at the end of
+    its step, which is unstable; a located one sits on the unit circle and counts as
+    stable. Only the first is solved again at fixed speed (``branch_job``)."""
+    from types import SimpleNamespace
+    from gfb_casadi.analysis.periodic.branch import _unlocated
+    stable = np.array([True, True, False])
+    located = SimpleNamespace(special_points=[_sp("neimark-sacker", 1, 2100.0)],
+                              stable=stable)
+    at_end = SimpleNamespace(special_points=[_sp("neimark-sacker", 2, 2300.0)],
+                             stable=stable)
+    assert not _unlocated(located, 2100.0) and _unlocated(at_end, 2300.0)
+    assert not _unlocated(at_end, 2100.0)              # no special point there

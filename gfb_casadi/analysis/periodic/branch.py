@@ -86,9 +86,11 @@ def first_orbit(prob, model, guess, params, period, ntst, ncol):
     ``delta`` by the engine's homotopy (``continuation.continue_to``: the linear
     response as the first predictor, chord corrections), and, should that fail, Newton
     at tenths of the ring amplitude (``_amplitude_ramp``), then Newton from the static
-    guess at the whole amplitude."""
-    nonlinear = isinstance(model, pm.NonlinearExcited)
-    if params["delta"] > 0 and nonlinear:
+    guess at the whole amplitude (without the unexcited orbit: that Newton, then the
+    ramp)."""
+    ringed = params["delta"] > 0 and isinstance(model, pm.NonlinearExcited)
+    ramped = False
+    if ringed:
         base = solve_periodic(prob, guess, dict(params, delta=0.0), period=period,
                               ntst=ntst, ncol=ncol)
         if base.success:
@@ -99,11 +101,13 @@ def first_orbit(prob, model, guess, params, period, ntst, ncol):
             # nonlinear map of thesis_stability_nonlinear and Newton from the static
             # guess at the whole ring amplitude 1 (20-30 factorisations each): the
             # ramp first
-            orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
+            orbit, ramped = _amplitude_ramp(prob, guess, params, period, ntst, ncol), True
             if orbit.success:
                 return orbit
-        return solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
-    return solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
+    orbit = solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
+    if not orbit.success and ringed and not ramped:
+        orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
+    return orbit
 
 
 def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-6):
