@@ -167,10 +167,13 @@ def nonlinear_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2, steps=4):
     orbit = first_orbit(prob, model, guess, {"speed": speed, "excitation_frequency": wex,
                                              "delta": delta}, period, 12, 4)
     t_first = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    stamps = []
     b = continue_periodic(prob, orbit, free="speed", ds=100.0, ds_max=400.0,
-                          max_steps=steps, bounds={"speed": (speed, 4 * speed)}, tol=1e-9)
-    spt = (time.perf_counter() - t0) / max(len(b) - 1, 1)
+                          max_steps=steps, bounds={"speed": (speed, 4 * speed)}, tol=1e-9,
+                          on_point=lambda i, v: stamps.append(time.perf_counter()))
+    # from the starting point's record (after its factorisation and tangent, the
+    # branch's set-up) to the last point's
+    spt = (stamps[-1] - stamps[0]) / max(len(b) - 1, 1)
     return spt, prob.n, orbit.floquet_method, t_first, len(b)
 
 

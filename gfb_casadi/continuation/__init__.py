@@ -10,6 +10,7 @@ It imports nothing from the rotor models, the case files or the CLI.
                       **ContinuationSettings fields)
     resume_periodic(problem, path)                  # continue a stored branch
     continue_to(problem, orbit, param, target)      # an orbit carried to param = target
+    continue_to_arclength(problem, orbit, param, target, ds)   # ... around folds in param
     continue_equilibrium(problem, y0, params, free, ds, max_steps, bounds)
     eq.hopf_orbit_guess(k, amplitude)               # switch at a Hopf point
     period_doubling_guess(problem, orbit, free, amplitude)   # switch at a PD point
@@ -22,7 +23,7 @@ from .arclength import continue_periodic, resume_periodic
 from .branch import Branch, PeriodicOrbit, SpecialPoint, read_branch
 from .bvp import PeriodicGuess, solve_periodic
 from .equilibrium import EquilibriumBranch, continue_equilibrium
-from .homotopy import continue_to
+from .homotopy import continue_to, continue_to_arclength
 from .problem import OdeProblem, autonomise
 from .settings import ContinuationSettings
 from .switching import orbit_from_branch, period_doubling_guess
@@ -31,6 +32,7 @@ from .torus_branch import TorusBranch, continue_torus, read_torus_branch
 
 __all__ = ["OdeProblem", "autonomise", "PeriodicGuess", "solve_periodic",
            "continue_periodic", "resume_periodic", "ContinuationSettings", "continue_to",
+           "continue_to_arclength",
            "continue_equilibrium",
            "EquilibriumBranch", "Branch", "PeriodicOrbit", "SpecialPoint", "read_branch",
            "orbit_from_branch", "period_doubling_guess",

@@ -166,13 +166,18 @@ class _Continuation:
                                                 self.auto)
                 guess = bif.quadratic_root(-h, phi_prev, ds, phi_a, phi_b)
                 known = [(-h, phi_prev)]
+            scale = max(abs(float(orbit_a.params[self.settings.free])), 1.0)
             best = bif.interpolating_locate(value_at, ds, phi_a, phi_b, guess=guess,
                                             known=known,
-                                            stall=FOLD_STALL if kind == "fold" else 0)
+                                            stall=FOLD_STALL if kind == "fold" else 0,
+                                            xtol=self.settings.locate_tol * scale)
             if best is not None:
-                found.append((best[0], kind, best[1]))
+                ref = None if crossing is None else \
+                    crossing[0] + (best[0] / ds) * (crossing[1] - crossing[0])
+                found.append((best[0], kind, best[1], ref))
         s_a = self.s
-        for s, kind, (orb, t) in sorted(found, key=lambda item: abs(item[0])):
+        for s, kind, (orb, t), ref in sorted(found, key=lambda item: abs(item[0])):
+            orb.stable = bif.stable_when_located(kind, orb.multipliers, self.auto, ref)
             self.s = s_a
             idx = self.record(orb, t, s)
             if kind == "stability-loss":
@@ -258,7 +263,8 @@ class _Continuation:
 def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
                       path=None, ds_min=1e-6, ds_max=None, tol=1e-9, max_iter=8,
                       adapt_every=0, max_period=None, locate=True, progress=None,
-                      linear_solver="auto", stop_on_loss=False, on_point=None):
+                      linear_solver="auto", stop_on_loss=False, on_point=None,
+                      locate_tol=1e-6):
     """Continue the periodic ``orbit`` of ``problem`` in parameter ``free``.
 
     ds: first step (its sign sets the direction of the free parameter); max_steps: the
@@ -274,7 +280,8 @@ def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
                               ds_max=abs(ds) * 10 if ds_max is None else ds_max, tol=tol,
                               max_iter=max_iter, adapt_every=adapt_every,
                               max_period=max_period or 0.0, locate=locate,
-                              linear_solver=linear_solver, stop_on_loss=stop_on_loss)
+                              linear_solver=linear_solver, stop_on_loss=stop_on_loss,
+                              locate_tol=locate_tol)
     bvp = PeriodicBVP(problem, problem.param_vector(orbit.params), orbit.ntst, orbit.ncol,
                       orbit.scheme, orbit.mesh, free=free, linear_solver=linear_solver)
     Y = orbit.state[:-1]

@@ -105,6 +105,38 @@ def loss_kind(mu: np.ndarray, autonomous: bool) -> str:
     return "period-doubling" if lead.real < 0 else "branch-point"
 
 
+def stable_when_located(kind: str, mu: np.ndarray, autonomous: bool,
+                        reference: complex | None = None) -> bool:
+    """Stability of a located special point: its crossing multiplier(s) count as on
+    the unit circle (neutral, as ``UNIT_TOL`` makes them at |phi| <= 1e-11; located to
+    ``locate_tol`` they sit within ~1e-6 of it, on either side), the others decide.
+    The crossing ones: Neimark-Sacker, the upper complex multiplier nearest
+    ``reference`` (else nearest the circle) and its conjugate; period doubling, the
+    multiplier nearest -1; fold and branch point, nearest +1; a "stability-loss" the
+    one(s) of largest modulus."""
+    mu = nontrivial(mu, autonomous)
+    if not mu.size:
+        return True
+    if kind == "neimark-sacker":
+        upper = np.flatnonzero(~_is_real(mu) & (mu.imag > 0))
+        if not upper.size:
+            return not bool(np.any(unstable_multipliers(mu)))
+        dist = np.abs(mu[upper] - reference) if reference is not None else \
+            np.abs(np.abs(mu[upper]) - 1.0)
+        lead = mu[upper[np.argmin(dist)]]
+    elif kind == "period-doubling":
+        lead = mu[np.argmin(np.abs(mu + 1.0))]
+    elif kind in ("fold", "branch-point"):
+        lead = mu[np.argmin(np.abs(mu - 1.0))]
+    else:
+        lead = mu[np.argmax(np.abs(mu))]
+    crossing = np.zeros(mu.size, bool)
+    crossing[np.argmin(np.abs(mu - lead))] = True
+    if not _is_real(np.array([lead]))[0]:
+        crossing[np.argmin(np.where(crossing, np.inf, np.abs(mu - np.conj(lead))))] = True
+    return not bool(np.any(unstable_multipliers(mu[~crossing])))
+
+
 def _scaled_product(terms: np.ndarray) -> float:
     """The real product P of ``terms`` (closed under conjugation), formed in logarithms
     and clipped to +-1e300: smooth with simple zeros, and free of overflow."""
@@ -300,6 +332,24 @@ def secant_locate(value_at, s_b: float, phi_a: float, phi_b: float,
     return _best(best)
 
 
+def _secant_distance(best, points, ends) -> float:
+    """|s* - s_1| for the zero s* of the secant through the best corrected point
+    (s_1, phi_1) (smallest |phi|, first on ties) and the point of ``points`` [(s, phi)]
+    with the next smallest |phi|; inf when the secant is flat or s* lies outside the
+    sign-change bracket ``ends`` (then it says nothing about the zero)."""
+    _, _, s1, _ = min(best, key=lambda item: item[:2])
+    phi1 = next(p for s, p in points if s == s1)
+    others = [(abs(p), s, p) for s, p in points if s != s1 and np.isfinite(p)]
+    if not others:
+        return np.inf
+    _, s2, phi2 = min(others)
+    if phi1 == phi2:
+        return np.inf
+    step = -phi1 * (s1 - s2) / (phi1 - phi2)
+    lo, hi = sorted((ends["lo"][0], ends["hi"][0]))
+    return abs(step) if lo <= s1 + step <= hi else np.inf
+
+
 LOCAL_TRIALS = 3           # interpolations through the nearest points before Brent
 
 
@@ -319,7 +369,8 @@ def _inverse_interpolation(points) -> float:
 
 def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
                          tol: float = 1e-11, max_iter: int = 12,
-                         guess: float | None = None, known=(), stall: int = 0):
+                         guess: float | None = None, known=(), stall: int = 0,
+                         xtol: float = 0.0):
     """Zero of a test function along the pseudo-arclength ``s`` in (0, s_b), as
     ``secant_locate`` (same arguments, result and refusals), with one trial from the
     points nearest the zero before Brent's method: Brent's first steps are anchored at
@@ -337,7 +388,11 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
     kept (on a flat function, s^3 - 1e-3, the local trials stop at once). Stops at
     ``|phi| <= tol``, ``max_iter`` corrections in all, or (``stall`` > 0) after that
     many corrections in a row that did not halve the smallest ``|phi|`` so far (phi at
-    its noise: a fold's tangent component near a sharp fold, 5e-8-1e-6)."""
+    its noise: a fold's tangent component near a sharp fold, 5e-8-1e-6), or (``xtol``
+    > 0) once the secant through the best corrected point and the point of next
+    smallest |phi| puts the zero within ``xtol`` of it, inside the bracket
+    (``_secant_distance``: the location's precision in s; the 1e-11 in phi of a
+    Neimark-Sacker point of the ring-excited rotor is 2e-8 rad/s in speed)."""
     if not (np.isfinite(phi_a) and np.isfinite(phi_b)) or phi_a * phi_b > 0:
         return None
     if phi_a == 0 or phi_b == 0:
@@ -362,6 +417,8 @@ def interpolating_locate(value_at, s_b: float, phi_a: float, phi_b: float,
         pts.append((x, float(phi)))
         side = "hi" if phi * ends["lo"][1] < 0 else "lo"
         ends[side] = (x, float(phi))
+        if xtol > 0 and _secant_distance(best, pts + extra, ends) <= xtol:
+            raise _Stop
         return phi
 
     def local_trial():

@@ -10,6 +10,8 @@ iterations do not contract is halved, one that converges fast is doubled.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from .bvp import PeriodicBVP
@@ -26,7 +28,7 @@ def parameter_derivative(bvp: PeriodicBVP, F, j: int) -> np.ndarray:
 
 def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
                 max_steps: int = 12, chord_iter: int = 24, min_fraction: float = 1e-3,
-                linear_solver: str = "auto"):
+                linear_solver: str = "auto", partial: bool = False):
     """The orbit at ``param = target`` from ``orbit`` (a PeriodicOrbit) at another
     value, on its mesh (see module docstring); one not converged (``success`` False) is
     first solved by Newton at its own parameter values.
@@ -42,7 +44,9 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
     iterations per step at most; min_fraction: give up when a step falls below this
     fraction of the whole way. Returns a PeriodicOrbit with Floquet multipliers,
     ``success`` False (never an exception) when the target is not reached, with the
-    message saying where it stopped.
+    message saying where it stopped; with ``partial``, the last orbit reached instead
+    (converged, ``params[param]`` short of the target: a start for
+    :func:`continue_to_arclength`) when it got anywhere.
     """
     j = problem.param_index(param)
     p = problem.param_vector(orbit.params)
@@ -93,8 +97,50 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
         value = float(bvp.p[j])
         steps += 1
         step = 2 * trial if r.iterations <= 8 else trial
+    if value != target and res.success and partial and steps:
+        return bvp.orbit(z, res, F)
     if value != target and res.success:
         res = NewtonResult(False, 1, f"{problem.param_names[j]} reached only "
                            f"{value:.10g} of {target:.10g} in {steps} steps "
                            f"({attempts} attempts)", z, res.iterations, res.residual_norm)
     return bvp.orbit(z, res, F)
+
+
+def continue_to_arclength(problem, orbit, param, target: float, ds: float,
+                          max_steps: int = 100, tol: float = 1e-9):
+    """The orbit at ``param = target`` from ``orbit`` by pseudo-arclength continuation in
+    ``param`` (``continue_periodic``, no special points located) until a point passes
+    the target, then Newton at the target from the linear interpolation in ``param``
+    between the two points around it: where :func:`continue_to` creeps, because the
+    orbit changes fast in the parameter (the ring-excited rotor at 570 rad/s, dh/c 0 ->
+    0.2: ``continue_to`` stalled at 0.027 after 62 factorisations, this took 72 points
+    and 152), or cannot pass a fold in the parameter.
+
+    ds: first arclength step (the unknowns' weighted norm and the parameter, as in
+    ``continue_periodic``; up to 4 ds), its sign set towards the target; the branch may
+    turn back at folds down to the start minus the whole way. Returns a PeriodicOrbit,
+    ``success`` False (never an exception) with the reason when the target is not
+    reached in ``max_steps`` points."""
+    from .arclength import continue_periodic
+    from .bvp import PeriodicGuess, solve_periodic
+    start, target = float(orbit.params[param]), float(target)
+    total = target - start
+    if total == 0:
+        return orbit
+    lo, hi = sorted((start - total, target))
+    branch = continue_periodic(problem, orbit, free=param, ds=np.copysign(abs(ds), total),
+                               ds_max=4 * abs(ds), max_steps=max_steps,
+                               bounds={param: (lo, hi)}, locate=False, tol=tol)
+    p = branch.parameter
+    k = len(p) - 2
+    if k < 0 or (p[-1] - target) * np.sign(total) < 0:
+        why = f"{param} reached {p[-1]:.10g} of {target:.10g} in {len(p) - 1} points " \
+              f"({branch.stop_reason})"
+        return dataclasses.replace(orbit, success=False, message=why)
+    w = (target - p[k]) / (p[k + 1] - p[k])
+    guess = PeriodicGuess((1 - w) * branch.state[k] + w * branch.state[k + 1],
+                          branch.tau[k], float((1 - w) * branch.period[k]
+                                               + w * branch.period[k + 1]),
+                          dict(orbit.params, **{param: target}), mesh=orbit.mesh)
+    return solve_periodic(problem, guess, ntst=orbit.ntst, ncol=orbit.ncol,
+                          scheme=orbit.scheme, tol=tol)

@@ -27,6 +27,12 @@ class ContinuationSettings:
     max_period: stop when the orbit's period exceeds it (s; 0: never);
     locate: locate special points (folds, period doublings, Neimark-Sacker and branch
         points) by secant in arclength;
+    locate_tol: their precision, relative: the location stops when the zero of the
+        test function is estimated within ``locate_tol max(|p|, 1)`` in arclength (the
+        free parameter's units) of the best corrected point, or at |phi| <= 1e-11
+        (``bifurcation.interpolating_locate``); 1e-6 is 3e-3 rad/s at 3000 rad/s, where
+        a threshold speed is refined to 1e-5 of the speed range's start when it is not
+        located (``analysis/periodic/branch.py``);
     linear_solver: "auto", "condensed", "partitioned" or "splu" (see
         ``bvp.PeriodicBVP.factor``);
     stop_on_loss: end the branch at its first unstable point after a stable one (once
@@ -42,6 +48,7 @@ class ContinuationSettings:
     adapt_every: int = 0
     max_period: float = 0.0
     locate: bool = True
+    locate_tol: float = 1e-6
     linear_solver: str = "auto"
     stop_on_loss: bool = False
     chord: bool = True
@@ -52,6 +59,8 @@ class ContinuationSettings:
                              f"got {self.linear_solver!r}")
         if not (self.tol > 0 and self.ds_min > 0 and self.max_iter >= 1):
             raise ValueError("tol and ds_min must be > 0, max_iter >= 1")
+        if not 0 <= self.locate_tol < 1:
+            raise ValueError(f"locate_tol must be in [0, 1), got {self.locate_tol!r}")
 
     @property
     def fast_iterations(self) -> int:

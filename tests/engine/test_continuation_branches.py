@@ -135,7 +135,7 @@ def test_period_doubling_location_and_switch():
     orbit = solve_periodic(prob, np.zeros((10, 2)), {"a": 0.3, "q": q, "c": c}, ntst=20,
                            ncol=4)
     br = continue_periodic(prob, orbit, "a", ds=0.05, max_steps=40,
-                           bounds={"a": (0.3, 1.5)})
+                           bounds={"a": (0.3, 1.5)}, locate_tol=0)   # to |phi| 1e-11
     pds = [sp for sp in br.special_points if sp.kind == "period-doubling"]
     assert len(pds) == 2                          # both edges of the first tongue
 

@@ -13,23 +13,30 @@ def _cache(tmp_path_factory, monkeypatch):
     monkeypatch.setenv("GFB_CASADI_CACHE", str(tmp_path_factory.getbasetemp() / "cache"))
 
 
-def test_neimark_sacker_at_exact_parameter():
-    """Hopf cycle beside a linear focus z' = [[a, -b], [b, a]] z: the focus's multipliers
-    exp((a +- i b) T) leave the unit circle at a = 0 exactly (b T = 1.4 pi)."""
+def _ns_focus(name="nsfocus"):
+    """Hopf cycle beside a linear focus z' = [[a, -b], [b, a]] z (b 0.7), its orbit at
+    a = -0.15: the focus's multipliers exp((a +- i b) T) leave the unit circle at a = 0
+    exactly (T = 2 pi, b T = 1.4 pi)."""
     y = ca.SX.sym("y", 4)
     p = ca.SX.sym("p", 2)
     r2 = y[0] ** 2 + y[1] ** 2
     b = 0.7
     rhs = ca.vertcat(0.5 * y[0] - y[1] - y[0] * r2, y[0] + 0.5 * y[1] - y[1] * r2,
                      p[0] * y[2] - b * y[3], b * y[2] + p[0] * y[3])
-    prob = OdeProblem(rhs, y, p, param_names=["a", "unused"], name="nsfocus")
+    prob = OdeProblem(rhs, y, p, param_names=["a", "unused"], name=name)
     th = np.linspace(0, 2 * np.pi, 40, endpoint=False)
     guess = np.c_[np.sqrt(0.5) * np.cos(th), np.sqrt(0.5) * np.sin(th), 0 * th, 0 * th]
     orbit = solve_periodic(prob, guess, {"a": -0.15, "unused": 0.0}, period=6.3, ntst=20,
                            ncol=4)
+    return prob, orbit, b
+
+
+def test_neimark_sacker_at_exact_parameter():
+    """The focus beside a Hopf cycle (``_ns_focus``): Neimark-Sacker at a = 0 exactly."""
+    prob, orbit, b = _ns_focus()
     assert orbit.success and orbit.stable
     br = continue_periodic(prob, orbit, "a", ds=0.04, max_steps=20,
-                           bounds={"a": (-0.2, 0.1)})
+                           bounds={"a": (-0.2, 0.1)}, locate_tol=0)   # to |phi| 1e-11
     ns = [sp for sp in br.special_points if sp.kind == "neimark-sacker"]
     assert len(ns) == 1 and len(br.special_points) == 1
     assert abs(ns[0].parameter) < 1e-9
@@ -37,6 +44,50 @@ def test_neimark_sacker_at_exact_parameter():
     expected = np.exp(1j * b * T)
     assert np.min(np.abs(ns[0].multipliers - expected)) < 1e-8
     assert br.stable[br.parameter < -1e-6].all() and not br.stable[br.parameter > 1e-6].any()
+
+
+
+def test_default_location_tolerance_is_met_with_fewer_corrections(monkeypatch):
+    """The default ``locate_tol`` 1e-6: the Neimark-Sacker point of the focus within 1e-6
+    of a = 0 (scale max(|a|, 1) = 1), in fewer corrections than to |phi| <= 1e-11;
+    its crossing pair, off the circle by up to 2 pi 1e-6 (more than UNIT_TOL), counts
+    as neutral: the point is stable, the one after it not."""
+    from gfb_casadi.continuation import bifurcation
+    calls = []
+    real = bifurcation._corrected
+
+    def counted(*args):
+        calls.append(args[1])
+        return real(*args)
+    monkeypatch.setattr(bifurcation, "_corrected", counted)
+    prob, orbit, b = _ns_focus("nsfocus_tol")
+    found = {}
+    for tol in (0.0, 1e-6):
+        calls.clear()
+        br = continue_periodic(prob, orbit, "a", ds=0.04, max_steps=20,
+                               bounds={"a": (-0.2, 0.1)}, locate_tol=tol)
+        (ns,) = br.special_points
+        found[tol] = (ns, len(calls), br)
+    (exact, n_exact, _), (loose, n_loose, br) = found[0.0], found[1e-6]
+    assert abs(exact.parameter) < 1e-9 and abs(loose.parameter) <= 1e-6
+    assert n_loose < n_exact
+    assert br.stable[loose.index] and not br.stable[loose.index + 1]
+
+
+def test_a_located_point_counts_its_crossing_multipliers_as_neutral():
+    """Located to ``locate_tol``, the crossing multiplier may sit just outside the unit
+    circle (by more than UNIT_TOL): it counts as on it, the others decide."""
+    from gfb_casadi.continuation.bifurcation import UNIT_TOL, stable_when_located
+    off = 1.0 + 1e3 * UNIT_TOL
+    pair = off * np.exp(1j * np.array([0.7, -0.7]))
+    inside = np.array([0.5, -0.2 + 0.1j, -0.2 - 0.1j])
+    assert stable_when_located("neimark-sacker", np.r_[pair, inside], False, pair[0])
+    assert not stable_when_located("neimark-sacker", np.r_[pair, inside, 1.1], False,
+                                   pair[0])
+    assert stable_when_located("period-doubling", np.r_[-off, inside], False)
+    assert stable_when_located("fold", np.r_[off, inside], False)
+    assert not stable_when_located("fold", np.r_[off, -off, inside], False)
+    assert stable_when_located("stability-loss", np.r_[pair, inside], False)
 
 
 def _van_der_pol(mu):
@@ -98,7 +149,8 @@ def test_branch_point_of_a_forced_problem():
     tau = np.linspace(0, 1, 20, endpoint=False)
     guess = np.c_[0 * tau, 0.5 * (np.cos(2 * np.pi * tau) + np.sin(2 * np.pi * tau))]
     orbit = solve_periodic(prob, guess, {"a": -0.3}, ntst=20, ncol=4)
-    br = continue_periodic(prob, orbit, "a", ds=0.05, max_steps=20, bounds={"a": (-1, 0.3)})
+    br = continue_periodic(prob, orbit, "a", ds=0.05, max_steps=20, bounds={"a": (-1, 0.3)},
+                           locate_tol=0)                             # to |phi| 1e-11
     kinds = [sp.kind for sp in br.special_points]
     assert kinds == ["branch-point"]
     sp = br.special_points[0]
@@ -181,7 +233,7 @@ def test_two_pairs_leaving_together_are_located_as_a_stability_loss():
                            ncol=4)
     assert orbit.success and orbit.stable
     br = continue_periodic(prob, orbit, "a", ds=0.03, max_steps=20,
-                           bounds={"a": (-0.2, 0.1)})
+                           bounds={"a": (-0.2, 0.1)}, locate_tol=0)  # to |phi| 1e-11
     assert [sp.kind for sp in br.special_points] == ["neimark-sacker"]
     assert abs(br.special_points[0].parameter) < 1e-9
     T = 2 * np.pi

@@ -51,7 +51,7 @@ def test_a_located_fold_of_cycles_is_neutral_and_counted_stable():
     orbit = solve_periodic(prob, np.c_[r0 * np.cos(th), r0 * np.sin(th)],
                            {"mu": mu0, "beta": beta}, period=6.0, ntst=16, ncol=4)
     br = continue_periodic(prob, orbit, "mu", ds=-0.02, max_steps=12,
-                           bounds={"mu": (-beta ** 2, 0.0)})
+                           bounds={"mu": (-beta ** 2, 0.0)}, locate_tol=0)   # |phi| 1e-11
     folds = [sp for sp in br.special_points if sp.kind == "fold"]
     assert folds and folds[0].parameter == pytest.approx(-beta ** 2 / 4, abs=1e-7)
     k = folds[0].index

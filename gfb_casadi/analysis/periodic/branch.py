@@ -16,7 +16,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from gfb_casadi import progress
-from gfb_casadi.continuation import continue_periodic, continue_to, solve_periodic
+from gfb_casadi.continuation import (continue_periodic, continue_to, continue_to_arclength,
+                                     solve_periodic)
 from gfb_casadi.continuation.bifurcation import nontrivial
 
 from . import model as pm
@@ -80,32 +81,47 @@ def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
     return float(np.max(np.abs(nontrivial(orbit.multipliers, not prob.forced))) - 1.0)
 
 
+# the ring-amplitude homotopy: natural-parameter steps while they are cheap (the linear
+# response reaches most first orbits of thesis_stability_nonlinear's map in one step),
+# then pseudo-arclength in delta from the last orbit reached (first step, rad/s-free:
+# the states' weighted norm and delta together)
+NATURAL_STEPS, NATURAL_MIN_FRACTION = 12, 1e-3
+ARCLENGTH_DS, ARCLENGTH_STEPS = 0.1, 100
+
+
 def first_orbit(prob, model, guess, params, period, ntst, ncol):
     """The orbit at ``params`` from the static ``guess``. For the nonlinear model with
     the rings moving: the unexcited orbit (the equilibrium, ``delta`` 0) carried to
     ``delta`` by the engine's homotopy (``continuation.continue_to``: the linear
-    response as the first predictor, chord corrections), and, should that fail, Newton
-    at tenths of the ring amplitude (``_amplitude_ramp``), then Newton from the static
-    guess at the whole amplitude (without the unexcited orbit: that Newton, then the
-    ramp)."""
+    response as the first predictor, chord corrections; at most ``NATURAL_STEPS``
+    steps, none below ``NATURAL_MIN_FRACTION`` of the way), then from the last orbit it
+    reached by pseudo-arclength continuation in ``delta``
+    (``continuation.continue_to_arclength``). Without the unexcited orbit: Newton from
+    the static guess at the whole amplitude, then Newton at tenths of it
+    (``_amplitude_ramp``).
+
+    On the 39 excited first orbits of thesis_stability_nonlinear's map the natural
+    homotopy with a fallback to the ramp at tenths of the amplitude took 2121
+    factorisations and missed 5 (each failure 120-220 factorisations): it crept in
+    steps of 1/16-1/80 of the way where the orbit changes fast in delta, and the ramp
+    started again from delta 0."""
     ringed = params["delta"] > 0 and isinstance(model, pm.NonlinearExcited)
-    ramped = False
     if ringed:
         base = solve_periodic(prob, guess, dict(params, delta=0.0), period=period,
                               ntst=ntst, ncol=ncol)
         if base.success:
-            orbit = continue_to(prob, base, "delta", params["delta"])
-            if orbit.success:
-                return orbit
-            # where the homotopy failed, the ramp found 7 of the 13 first orbits of the
-            # nonlinear map of thesis_stability_nonlinear and Newton from the static
-            # guess at the whole ring amplitude 1 (20-30 factorisations each): the
-            # ramp first
-            orbit, ramped = _amplitude_ramp(prob, guess, params, period, ntst, ncol), True
-            if orbit.success:
-                return orbit
+            orbit = continue_to(prob, base, "delta", params["delta"],
+                                max_steps=NATURAL_STEPS,
+                                min_fraction=NATURAL_MIN_FRACTION, partial=True)
+            if orbit.success and orbit.params["delta"] != params["delta"]:
+                orbit = continue_to_arclength(prob, orbit, "delta", params["delta"],
+                                              ds=ARCLENGTH_DS, max_steps=ARCLENGTH_STEPS)
+            elif not orbit.success:
+                orbit = continue_to_arclength(prob, base, "delta", params["delta"],
+                                              ds=ARCLENGTH_DS, max_steps=ARCLENGTH_STEPS)
+            return orbit
     orbit = solve_periodic(prob, guess, params, period=period, ntst=ntst, ncol=ncol)
-    if not orbit.success and ringed and not ramped:
+    if not orbit.success and ringed:
         orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
     return orbit
 
@@ -224,7 +240,11 @@ def branch_job(args: dict) -> dict:
                                ds_max=float(args.get("ds_max", 4 * args.get("ds", 25.0))),
                                max_steps=int(args.get("max_steps", 400)),
                                bounds={"speed": (lo, hi)}, tol=1e-9,
-                               stop_on_loss=bool(args.get("stop_on_loss", False)))
+                               stop_on_loss=bool(args.get("stop_on_loss", False)),
+                               # the linear model's corrections are cheap: its special
+                               # points to |phi| 1e-11; the nonlinear model's (0.1 s
+                               # each) to 1e-6 of the speed (ContinuationSettings)
+                               locate_tol=1e-6 if nonlinear else 0.0)
     if steps is not None:
         steps.close()
     branch.period = branch.period * model.time_scale
@@ -234,9 +254,9 @@ def branch_job(args: dict) -> dict:
     values = np.einsum("ok,ptk->pto", O, branch.state)
     located, kind = threshold(branch.parameter, branch.stable, branch.special_points)
     th = located
-    # a located special point is the zero of its test function to 1e-11 (folds 1e-5 in
-    # the tangent): solving orbits at fixed speed again around it (1-10 Newton solves
-    # of 2-6 factorisations each) only repeated it
+    # a located special point is the zero of its test function (to 1e-11, or within
+    # 1e-6 of the speed for the nonlinear model): solving orbits at fixed speed again
+    # around it (1-10 Newton solves of 2-6 factorisations each) only repeated it
     if (kind == "bracket" or _unlocated(branch, located)) and args.get("refine", True):
         xtol = 1e-6 if not nonlinear else 1e-5 * lo        # rad/s (nonlinear: 4 s/orbit)
         refined = refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol,

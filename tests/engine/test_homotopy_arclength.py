@@ -1,0 +1,54 @@
+"""The forcing-amplitude homotopy past a fold (continuation/homotopy.py): the hardening
+Duffing oscillator x'' + c x' + x + x^3 = F cos(w t) above its resonance (w = 1.6)
+jumps. By harmonic balance, A^2 ((1 - w^2 + 3 A^2 / 4)^2 + (c w)^2) = F^2: the lower
+branch ends at a fold near F = 0.87 (A = 0.83), the middle one turns at F ~ 0.12 near
+A = 1.44, the upper one reaches F = 1 at A ~ 1.70. From F = 0 the natural-parameter
+homotopy stops at the fold; the pseudo-arclength one goes round both folds and lands on
+the upper branch, which is checked by integrating one period with solve_ivp (independent
+of the collocation)."""
+import casadi as ca
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from gfb_casadi.continuation import (OdeProblem, continue_to, continue_to_arclength,
+                                     solve_periodic)
+
+W, C = 1.6, 0.05
+
+
+def duffing():
+    t = ca.SX.sym("t")
+    y = ca.SX.sym("y", 2)
+    p = ca.SX.sym("p", 1)
+    rhs = ca.vertcat(y[1], -C * y[1] - y[0] - y[0] ** 3 + p[0] * ca.cos(W * t))
+    return OdeProblem(rhs, y, p, t=t, period=2 * np.pi / W, param_names=["F"],
+                      name="duffing_forced_fold")
+
+
+def harmonic_balance_F(A):
+    return A * np.sqrt((1 - W ** 2 + 0.75 * A ** 2) ** 2 + (C * W) ** 2)
+
+
+def test_arclength_homotopy_passes_the_folds_that_stop_the_natural_one():
+    prob = duffing()
+    start = solve_periodic(prob, np.zeros((10, 2)), {"F": 0.0}, ntst=16, ncol=4)
+    assert start.success and np.max(np.abs(start.state)) < 1e-12
+    natural = continue_to(prob, start, "F", 1.0)
+    assert not natural.success                     # stopped short of the fold
+    orbit = continue_to_arclength(prob, start, "F", 1.0, ds=0.1, max_steps=200)
+    assert orbit.success and orbit.params["F"] == 1.0
+    A = 0.5 * (np.max(orbit.state[:, 0]) - np.min(orbit.state[:, 0]))
+    # the upper branch: harmonic balance (one harmonic, a few % off) gives A ~ 1.70
+    A_hb = next(a for a in np.linspace(1.44, 2.5, 20001) if harmonic_balance_F(a) >= 1.0)
+    assert abs(A - A_hb) < 0.05 * A_hb and A > 1.44
+    sol = solve_ivp(lambda t, y: [y[1], -C * y[1] - y[0] - y[0] ** 3 + np.cos(W * t)],
+                    (0.0, orbit.period), orbit.state[0], method="DOP853", rtol=1e-12,
+                    atol=1e-12)
+    assert np.max(np.abs(sol.y[:, -1] - orbit.state[0])) < 1e-6
+
+
+def test_arclength_homotopy_reports_a_target_it_does_not_reach():
+    prob = duffing()
+    start = solve_periodic(prob, np.zeros((10, 2)), {"F": 0.0}, ntst=16, ncol=4)
+    short = continue_to_arclength(prob, start, "F", 1.0, ds=0.1, max_steps=3)
+    assert not short.success and "F reached" in short.message
