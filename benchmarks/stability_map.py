@@ -88,6 +88,13 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   the intervals of a factorisation on 2 threads (0.105 -> 0.074 s) and the cyclic
   elimination on the nonzero columns only (0.03 -> 0.018 s). The map is the same: its
   thresholds within 0.015 rad/s, the same anti-resonance figures.
+  Fourth pass (docs/numerics.md; the machine slower than before, a factorisation
+  0.09-0.10 s instead of 0.066-0.070 s, so commit 2c4d87d and this one back to back):
+  bifurcation step 1.07-1.20 s -> 0.85-0.88 s (its location in 2 corrections instead of
+  4: ``locate_tol``), plain step 0.18 s either way (timed from the starting point's
+  record now: the branch's set-up is not a step), first orbit 1.7 s, the map 512 s ->
+  520 s with three more orbits found (570 rad/s at dh/c 0.2 and 0.4, 450 rad/s at 0.4:
+  the ring homotopy by pseudo-arclength in delta) and their branches.
 """
 from __future__ import annotations
 

@@ -11,6 +11,9 @@ from the code-generation cache) the same model library.
 """
 from __future__ import annotations
 
+import hashlib
+import pickle
+
 import numpy as np
 
 from scipy.optimize import brentq
@@ -206,6 +209,24 @@ def _step_progress(prefix, lo, hi):
     return on_point
 
 
+_BUILT: dict = {}             # (digest of the model data, form, name) -> (model, problem)
+
+
+def model_and_problem(data: dict, form: str, name: str):
+    """(model, engine problem) of ``periodic_model.model_data``'s dict, built once per
+    process for the same data, form and name: a map's jobs all carry the same model, and
+    building it (its CasADi Jacobians, the generated C that keys the compiled library)
+    took 0.8-1 s of each nonlinear job. The objects hold no state of a solve, so a job's
+    result does not depend on which jobs ran before it in the worker."""
+    key = (hashlib.sha256(pickle.dumps(data, protocol=5)).hexdigest(), form, name)
+    if key not in _BUILT:
+        if len(_BUILT) >= 4:
+            _BUILT.pop(next(iter(_BUILT)))
+        model = pm.build_model(data)
+        _BUILT[key] = (model, pm.problem(model, form, name))
+    return _BUILT[key]
+
+
 def branch_job(args: dict) -> dict:
     """Continue one branch. args: model (model_data dict), form ("forced"|"oscillator"),
     excitation_frequency (rad/s), delta, speed_range [lo, hi] (rad/s), ds (rad/s),
@@ -219,9 +240,8 @@ def branch_job(args: dict) -> dict:
     threshold_located (the engine's special point), threshold_kind,
     excitation_frequency, delta, success, message}.
     """
-    model = pm.build_model(args["model"])
     form = args.get("form", "forced")
-    prob = pm.problem(model, form, args.get("name", "linear_excited"))
+    model, prob = model_and_problem(args["model"], form, args.get("name", "linear_excited"))
     lo, hi = (float(v) for v in args["speed_range"])
     wex, delta = float(args["excitation_frequency"]), float(args["delta"])
     guess, period = pm.initial_guess(model, lo, wex, form)

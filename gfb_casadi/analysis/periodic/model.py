@@ -353,9 +353,13 @@ class NonlinearExcited:
         return out * sys_.length_scale
 
     def static_state(self, speed) -> np.ndarray:
-        """(n_state,) unexcited equilibrium at ``speed`` (rad/s), gravity only."""
+        """(n_state,) unexcited equilibrium at ``speed`` (rad/s), gravity only (kept per
+        speed: a map's jobs all start at the same speed)."""
         from gfb_casadi.analysis.equilibrium import solve_equilibrium
-        eq = solve_equilibrium(self.system, float(speed))
-        if not eq.success:
-            raise RuntimeError(f"no equilibrium at {speed:g} rad/s: {eq.message}")
-        return eq.state
+        cache = self.__dict__.setdefault("_static_states", {})
+        if float(speed) not in cache:
+            eq = solve_equilibrium(self.system, float(speed))
+            if not eq.success:
+                raise RuntimeError(f"no equilibrium at {speed:g} rad/s: {eq.message}")
+            cache[float(speed)] = eq.state
+        return cache[float(speed)].copy()
