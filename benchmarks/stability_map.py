@@ -94,7 +94,10 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   4: ``locate_tol``), plain step 0.18 s either way (timed from the starting point's
   record now: the branch's set-up is not a step), first orbit 1.7 s, the map 512 s ->
   520 s with three more orbits found (570 rad/s at dh/c 0.2 and 0.4, 450 rad/s at 0.4:
-  the ring homotopy by pseudo-arclength in delta) and their branches.
+  the ring homotopy by pseudo-arclength in delta) and their branches. One whole run
+  after it: RESULT step_plain_s=0.268 step_bifurcation_s=1.215 first_orbit_s=2.05
+  map_s=520.9 codegen_full_s=10.5 (the steps at a slow moment: 0.170-0.192 and
+  0.81-0.96 s in the two runs right after).
 """
 from __future__ import annotations
 
