@@ -123,6 +123,9 @@ def continue_to_arclength(problem, orbit, param, target: float, ds: float,
     reached in ``max_steps`` points."""
     from .arclength import continue_periodic
     from .bvp import PeriodicGuess, solve_periodic
+    if not (np.isfinite(ds) and ds != 0 and np.isfinite(target)):
+        raise ValueError(f"continue_to_arclength: ds must be finite and nonzero and the "
+                         f"target finite, got ds={ds!r}, target={target!r}")
     start, target = float(orbit.params[param]), float(target)
     total = target - start
     if total == 0:

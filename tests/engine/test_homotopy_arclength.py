@@ -8,6 +8,7 @@ the upper branch, which is checked by integrating one period with solve_ivp (ind
 of the collocation)."""
 import casadi as ca
 import numpy as np
+import pytest
 from scipy.integrate import solve_ivp
 
 from gfb_casadi.continuation import (OdeProblem, continue_to, continue_to_arclength,
@@ -52,3 +53,6 @@ def test_arclength_homotopy_reports_a_target_it_does_not_reach():
     start = solve_periodic(prob, np.zeros((10, 2)), {"F": 0.0}, ntst=16, ncol=4)
     short = continue_to_arclength(prob, start, "F", 1.0, ds=0.1, max_steps=3)
     assert not short.success and "F reached" in short.message
+    for bad in ({"ds": 0.0}, {"ds": float("nan")}):
+        with pytest.raises(ValueError, match="ds must be finite"):
+            continue_to_arclength(prob, start, "F", 1.0, **bad)

@@ -86,8 +86,8 @@ def growth(prob, model, form, speed, wex, delta, ntst, ncol, guess_orbit=None):
 
 # the ring-amplitude homotopy: natural-parameter steps while they are cheap (the linear
 # response reaches most first orbits of thesis_stability_nonlinear's map in one step),
-# then pseudo-arclength in delta from the last orbit reached (first step, rad/s-free:
-# the states' weighted norm and delta together)
+# then pseudo-arclength in delta from the last orbit reached (ARCLENGTH_DS: its first
+# step in the arclength of the states' weighted norm and delta together, no unit)
 NATURAL_STEPS, NATURAL_MIN_FRACTION = 12, 1e-3
 ARCLENGTH_DS, ARCLENGTH_STEPS = 0.1, 100
 
