@@ -29,3 +29,21 @@ def test_a_reused_model_gives_the_fresh_models_results():
     m1, _ = branch.model_and_problem(data, "forced", "test_pm")
     m2, _ = branch.model_and_problem(other, "forced", "test_pm")
     assert m1 is not m2 and m1 is branch.model_and_problem(data, "forced", "test_pm")[0]
+
+
+def test_the_case_location_precision_reaches_the_engine():
+    """``locate_tol`` from the case (job args) sets the branch's; without it the linear
+    model's default is 0 (|phi| <= 1e-11). The Neimark-Sacker threshold of the point-mass
+    rotor, 1e-4 relative, stays within that of the exact one (within 1e-8 relative:
+    test_periodic_linear_excited)."""
+    from test_periodic_linear_excited import OMEGA_TH
+    data = point_mass_data()
+    exact = job(data, "forced", 150.0, 0.0, 1000.0, 3000.0, 100.0)
+    args = {"model": data, "form": "forced", "excitation_frequency": 150.0, "delta": 0.0,
+            "speed_range": [1000.0, 3000.0], "ds": 100.0, "ntst": 20, "ncol": 4,
+            "outputs": ["bearing.b.x"], "name": "test_pm", "locate_tol": 1e-4}
+    loose = branch.branch_job(args)
+    assert exact["branch"].settings["locate_tol"] == 0.0
+    assert loose["branch"].settings["locate_tol"] == 1e-4
+    assert abs(exact["threshold"] - OMEGA_TH) < 1e-8 * OMEGA_TH
+    assert abs(loose["threshold"] - OMEGA_TH) < 1e-4 * OMEGA_TH

@@ -81,6 +81,14 @@ CASES = {
         add_analysis({"name": "cont", "type": "continuation", "speed_range": [10.0, 100.0],
                       "excitation_frequencies": [50.0], "outputs": ["bearing.middle.x"]}),
         "analyses[3].outputs[0]: no rotor bearing named 'middle'"),
+    "location precision of 1 or more": (
+        add_analysis({"name": "cont", "type": "continuation", "speed_range": [10.0, 100.0],
+                      "excitation_frequencies": [50.0], "locate_tol": 1.0}),
+        "analyses[3].locate_tol: must be < 1, got 1.0"),
+    "negative location precision": (
+        add_analysis({"name": "cont", "type": "continuation", "speed_range": [10.0, 100.0],
+                      "excitation_frequencies": [50.0], "locate_tol": -1e-6}),
+        "analyses[3].locate_tol: must be >= 0, got -1e-06"),
     "transient unbalance outside shaft": (
         add_analysis({"name": "tr", "type": "transient", "mode": "constant_speed",
                       "speed": 100.0, "unbalances": [{"node": 11, "mass_eccentricity": 1e-6}]}),

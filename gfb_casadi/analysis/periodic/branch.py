@@ -227,10 +227,21 @@ def model_and_problem(data: dict, form: str, name: str):
     return _BUILT[key]
 
 
+def locate_tol(args: dict, nonlinear: bool) -> float:
+    """The relative precision of a branch's located special points: the case's
+    ``locate_tol``, else 1e-6 for the nonlinear model (its corrections take 0.1 s each)
+    and 0 for the linear one (|phi| <= 1e-11: its corrections take milliseconds)."""
+    value = args.get("locate_tol")
+    if value is None:
+        return 1e-6 if nonlinear else 0.0
+    return float(value)
+
+
 def branch_job(args: dict) -> dict:
     """Continue one branch. args: model (model_data dict), form ("forced"|"oscillator"),
     excitation_frequency (rad/s), delta, speed_range [lo, hi] (rad/s), ds (rad/s),
-    max_steps, ntst, ncol, outputs (names), name (problem name); optional refine (Brent
+    max_steps, ntst, ncol, outputs (names), name (problem name); optional locate_tol
+    (``locate_tol``), refine (Brent
     refinement of the threshold, default True), stop_on_loss (end the branch at the
     first loss of stability, default False), progress (prefix of the progress lines
     of the steps; none without it).
@@ -261,10 +272,7 @@ def branch_job(args: dict) -> dict:
                                max_steps=int(args.get("max_steps", 400)),
                                bounds={"speed": (lo, hi)}, tol=1e-9,
                                stop_on_loss=bool(args.get("stop_on_loss", False)),
-                               # the linear model's corrections are cheap: its special
-                               # points to |phi| 1e-11; the nonlinear model's (0.1 s
-                               # each) to 1e-6 of the speed (ContinuationSettings)
-                               locate_tol=1e-6 if nonlinear else 0.0)
+                               locate_tol=locate_tol(args, nonlinear))
     if steps is not None:
         steps.close()
     branch.period = branch.period * model.time_scale

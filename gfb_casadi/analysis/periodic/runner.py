@@ -32,6 +32,7 @@ def _job(data, spec, wex, delta, stop_on_loss=False) -> dict:
             "excitation_frequency": float(wex), "delta": float(delta),
             "speed_range": [float(v) for v in spec.speed_range],
             "ds": spec.ds, "max_steps": spec.max_steps, "ntst": spec.ntst,
+            "locate_tol": spec.locate_tol,
             "ncol": spec.ncol, "max_frequency": spec.max_frequency,
             "outputs": list(spec.outputs or []), "stop_on_loss": stop_on_loss,
             "name": data["name"] if nonlinear else "linear_excited"}

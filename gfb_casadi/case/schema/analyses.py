@@ -388,15 +388,16 @@ class _PeriodicKeys(AnalysisSpec):
     ds: float = key("num", 100.0, "rad/s", "first continuation step (adapts up to 4 ds)",
                     gt=0)
     max_steps: int = key("int", 400, "-", "most points per branch", ge=1, le=MAX_STEPS)
+    locate_tol: float | None = key("num", None, "-", "relative precision of the located "
+        "special points: locate_tol times the speed; 0: |test function| <= 1e-11",
+        default_doc="1e-6 (`model: nonlinear`), 0 (linear)", ge=0, lt=1)
     ntst: object = key("ntst", "auto", "-", "collocation intervals; `auto`: `max(12, 2 "
                        "max_frequency / Omega_ex)`", ge=2, le=MAX_NTST)
-    ncol: int = key("int", 6, "-", "collocation points per interval (Gauss-Legendre)",
-                    ge=1, le=7)
+    ncol: int = key("int", 6, "-", "collocation points per interval (Gauss-Legendre)", ge=1, le=7)
     max_frequency: float = key("num", 2500.0, "rad/s", "highest frequency the auto mesh "
                                "resolves over a period", gt=0)
     table_points: int = key("int", FOIL_TABLE_POINTS, "-", "`model: linear` only: speeds "
-                            "of each foil bearing's coefficient table", ge=1,
-                            le=MAX_SPEEDS)
+                            "of each foil bearing's coefficient table", ge=1, le=MAX_SPEEDS)
     speed: float | None = key("num", None, "rad/s", "read by gfb export only: speed of the "
                               "exported initial state", default_doc="speed_range[0]", ge=0)
     scheme: str = key("choice", "gauss", doc="read by gfb export only: collocation scheme "
@@ -412,8 +413,7 @@ class _PeriodicKeys(AnalysisSpec):
         _either(given, path, "modulation", "modulation_from")
         if v["model"] == "nonlinear":          # the rings excite the foil bearings
             _only(given, path, ("modulation", "modulation_from", "table_points",
-                                "bearing_whirl", "whirl_band", "whirl_points"),
-                  "model linear")
+                                "bearing_whirl", "whirl_band", "whirl_points"), "model linear")
         _whirl_rules(v, given, path)
         if "excitation_frequencies" not in given and "excitation_frequency_range" not in given:
             raise CaseError(join(path, "excitation_frequencies"), "required key missing "
