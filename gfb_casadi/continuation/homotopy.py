@@ -94,11 +94,12 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
                 break
             continue
         z, F, res = r.z, Fn, r
+        reached = r                     # the last converged step (for ``partial``)
         value = float(bvp.p[j])
         steps += 1
         step = 2 * trial if r.iterations <= 8 else trial
-    if value != target and res.success and partial and steps:
-        return bvp.orbit(z, res, F)
+    if value != target and partial and steps:  # however it stopped: from the last orbit
+        return bvp.orbit(z, reached, F)
     if value != target and res.success:
         res = NewtonResult(False, 1, f"{problem.param_names[j]} reached only "
                            f"{value:.10g} of {target:.10g} in {steps} steps "

@@ -36,6 +36,8 @@ def test_arclength_homotopy_passes_the_folds_that_stop_the_natural_one():
     assert start.success and np.max(np.abs(start.state)) < 1e-12
     natural = continue_to(prob, start, "F", 1.0)
     assert not natural.success                     # stopped short of the fold
+    part = continue_to(prob, start, "F", 1.0, partial=True)   # its last orbit instead
+    assert part.success and 0.5 < part.params["F"] < harmonic_balance_F(0.833) + 0.01
     orbit = continue_to_arclength(prob, start, "F", 1.0, ds=0.1, max_steps=200)
     assert orbit.success and orbit.params["F"] == 1.0
     A = 0.5 * (np.max(orbit.state[:, 0]) - np.min(orbit.state[:, 0]))

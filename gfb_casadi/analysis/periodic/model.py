@@ -290,6 +290,7 @@ class NonlinearExcited:
     def __init__(self, data=None, system=None):
         self.system = self._build(data) if system is None else system
         self.time_scale = 1.0 / self.system.time_scale
+        self._static_states = {}            # speed (rad/s) -> static_state
 
     @staticmethod
     def _build(data):
@@ -356,7 +357,7 @@ class NonlinearExcited:
         """(n_state,) unexcited equilibrium at ``speed`` (rad/s), gravity only (kept per
         speed: a map's jobs all start at the same speed)."""
         from gfb_casadi.analysis.equilibrium import solve_equilibrium
-        cache = self.__dict__.setdefault("_static_states", {})
+        cache = self._static_states
         if float(speed) not in cache:
             eq = solve_equilibrium(self.system, float(speed))
             if not eq.success:
