@@ -28,6 +28,16 @@ pattern, the border the leading k of them that minimises the flop count, compone
 smaller than ``MIN_COMPONENT`` moved to the border. ``None`` when nothing beats the
 dense condensation by 2x (a dense df/dy, a chain of modes).
 
+A component whose states couple only to a few neighbours (a gas film's cells around the
+bearing: 4 nonzeros per row of its 84 x 84 block) is banded once its states are in
+reverse Cuthill-McKee order and each state's m points are kept together: the film's
+336 x 336 block then has half-bandwidth 15. Such blocks are factored by LAPACK's banded
+LU (``band_lapack``, the GIL released) where the flop count, with the banded solves
+weighted by ``BAND_SOLVE_WEIGHT``, is below the dense one. On the 200-state model this
+makes the two whole films the components and the 32 rotor states the border (before:
+a border of 53 with one film cut), and the intervals of a factorisation 0.086 -> 0.059 s
+on one thread, 0.056 -> 0.037 s on two (best of 15, back to back).
+
 Pivoting does not cross the components: a component block that is singular or
 ill-conditioned (a pivot below ``RCOND_MIN`` times its largest entry) raises
 ``PartitionBreakdown``, and the caller factors densely instead.
@@ -42,11 +52,18 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.linalg import lapack
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse.csgraph import connected_components, reverse_cuthill_mckee
+
+from . import band_lapack
 
 MIN_COMPONENT = 8          # states; smaller components join the border
 RCOND_MIN = 1e-12          # smallest pivot / largest entry; below: PartitionBreakdown
 GAIN_MIN = 2.0             # the partition must need 2x fewer flops than dense
+# A banded solve's flop costs about this many of a dense one: LAPACK's dgbtrs works a
+# right-hand side at a time (level 2). On the 200-state rotor-gas-film model (a film's
+# block 336 x 336 of half-bandwidth 15, 104 right-hand sides) it took 1.0 ms for 4.3
+# Mflop, the dense getrs 0.7 ms for 23.5 Mflop.
+BAND_SOLVE_WEIGHT = 8.0
 
 
 class PartitionBreakdown(sla.LinAlgError):
@@ -55,8 +72,11 @@ class PartitionBreakdown(sla.LinAlgError):
 
 @dataclass(frozen=True)
 class StatePartition:
-    """components: state indices (sorted) of each diagonal block; border: the border's
-    state indices (sorted); start_columns[c]: the states of point 0 that the rows of
+    """components: state indices of each diagonal block, in band order (reverse
+    Cuthill-McKee of the block's symmetrised pattern); border: the border's state
+    indices (sorted); bands[c]: the half-bandwidth of component c's block (m points per
+    state, states in band order), 0 where the block is factored densely;
+    start_columns[c]: the states of point 0 that the rows of
     component c depend on (its own and border neighbours); border_columns[c]: the
     border states that c's rows depend on; border_rows[c]: the border states whose rows
     depend on c (all sorted); flops: estimated factorisation flops per interval, beside
@@ -70,19 +90,50 @@ class StatePartition:
     flops: float
     dense_flops: float
     pattern: tuple = ()        # (rows, cols) of df/dy's nonzeros
+    bands: tuple = ()          # half-bandwidth per component (0: dense)
+
+
+def _block_cost(mp: int, rhs: int, kl: int) -> float:
+    """Flops of the LU and solves (``rhs`` columns) of a component's block of order mp,
+    banded with half-bandwidth kl (its solves weighted by ``BAND_SOLVE_WEIGHT``) or
+    dense (kl = 0)."""
+    if kl:
+        return 6.0 * mp * kl * kl + BAND_SOLVE_WEIGHT * 2.0 * mp * (4 * kl + 1) * rhs
+    return (2.0 / 3.0) * mp ** 3 + 2.0 * mp ** 2 * rhs
 
 
 def _cost(comps, p_b, n, m) -> float:
     """Flops per interval of the partitioned factorisation (LU, solves, Schur update);
-    comps: (p, q, b_cols, b_rows) per component (states, start columns, border columns,
-    border rows)."""
+    comps: (p, q, b_cols, b_rows, kl) per component (states, start columns, border
+    columns, border rows, half-bandwidth or 0)."""
     mb = m * p_b
     total = (2.0 / 3.0) * mb ** 3 + 2.0 * mb ** 2 * n
-    for p, q, bc, br in comps:
+    for p, q, bc, br, kl in comps:
         mp, rhs = m * p, m * bc + q
-        total += ((2.0 / 3.0) * mp ** 3 + 2.0 * mp ** 2 * rhs + 2.0 * m * br * mp * rhs
+        total += (_block_cost(mp, rhs, kl) + 2.0 * m * br * mp * rhs
                   + 2.0 * p * m * bc * n)
     return total
+
+
+def band_order(G, states: np.ndarray, m: int, rhs: int):
+    """(states in band order, half-bandwidth kl of the block or 0 for dense).
+
+    G: (n, n) csr, the symmetrised pattern of df/dy without its diagonal; states: a
+    component's states; m: points per interval; rhs: its block's right-hand sides. The
+    order is reverse Cuthill-McKee's (deterministic for a pattern); with the m points of
+    each state together, the block's half-bandwidth is ``m (b + 1) - 1`` for a state
+    bandwidth b. Banded when that costs less than dense (``_block_cost``)."""
+    sub = G[states][:, states]
+    order = reverse_cuthill_mckee(sp.csr_matrix(sub), symmetric_mode=True)
+    pos = np.empty(states.size, int)
+    pos[order] = np.arange(states.size)
+    coo = sub.tocoo()
+    b = int(np.max(np.abs(pos[coo.row] - pos[coo.col]), initial=0))
+    kl = m * (b + 1) - 1
+    mp = m * states.size
+    if 2 * kl + 1 >= mp or _block_cost(mp, rhs, kl) >= _block_cost(mp, rhs, 0):
+        return np.sort(states), 0
+    return states[order], kl
 
 
 def find_partition(S_rows, S_cols, n: int, m: int) -> StatePartition | None:
@@ -121,17 +172,20 @@ def find_partition(S_rows, S_cols, n: int, m: int) -> StatePartition | None:
             starts.append(np.union1d(c, cols))
             bcols.append(cols[border[cols]])
             brows.append(rows[border[rows]])
-        cost = _cost([(c.size, q.size, bc.size, br.size)
-                      for c, q, bc, br in zip(comps, starts, bcols, brows)],
+        banded = [band_order(G, c, m, m * bc.size + q.size)
+                  for c, q, bc in zip(comps, starts, bcols)]
+        cost = _cost([(c.size, q.size, bc.size, br.size, kl)
+                      for c, q, bc, br, (_, kl) in zip(comps, starts, bcols, brows, banded)],
                      int(border.sum()), n, m)
         if best is None or cost < best[0]:
-            best = (cost, comps, np.flatnonzero(border), starts, bcols, brows)
+            best = (cost, banded, np.flatnonzero(border), starts, bcols, brows)
     if best is None or best[0] * GAIN_MIN > dense:
         return None
-    cost, comps, border, starts, bcols, brows = best
-    return StatePartition(tuple(comps), border, tuple(starts), tuple(bcols), tuple(brows),
-                          float(cost), float(dense),
-                          (np.asarray(S_rows, int), np.asarray(S_cols, int)))
+    cost, banded, border, starts, bcols, brows = best
+    return StatePartition(tuple(c for c, _ in banded), border, tuple(starts), tuple(bcols),
+                          tuple(brows), float(cost), float(dense),
+                          (np.asarray(S_rows, int), np.asarray(S_cols, int)),
+                          tuple(kl for _, kl in banded))
 
 
 def _blocks(A, Dh, W, rows, cols, points):
@@ -189,10 +243,69 @@ def _getrf(a, what):
     return lu, piv
 
 
-def _ill_conditioned(lu, block) -> bool:
-    """A pivot of the LU factors below ``RCOND_MIN`` times the block's largest entry
+def _ill_conditioned(pivots, largest: float) -> bool:
+    """A pivot (the diagonal of U) below ``RCOND_MIN`` times the block's largest |entry|
     (a cheap sign of a near-singular component block)."""
-    return bool(np.min(np.abs(np.diag(lu))) < RCOND_MIN * np.max(np.abs(block)))
+    return bool(np.min(np.abs(pivots)) < RCOND_MIN * largest)
+
+
+class _BandLayout:
+    """Where a banded component's block entries come from and go to.
+
+    The block (m p x m p, point-major: row k p + a is point k, state a of the component,
+    its states in band order) is taken state-major (row a m + k), where its
+    half-bandwidth is kl, and gathered from df/dy straight into LAPACK's band storage:
+    a (3 kl + 1, m p) array, rows kl..3kl the diagonals (``ab[2 kl + r - c, c]`` holds
+    entry (r, c)), rows 0..kl-1 room for the fill of the pivoting. ``solve`` permutes
+    the right-hand sides' rows (point-major) to state-major and the solution back."""
+
+    def __init__(self, states: np.ndarray, m: int, kl: int, n: int):
+        p, size = states.size, m * states.size
+        self.kl = kl
+        # state-major row s = a m + k is point-major row k p + a
+        self.order = (np.arange(m)[None, :] * p + np.arange(p)[:, None]).ravel()
+        self.back = np.argsort(self.order)
+        r, col = np.meshgrid(np.arange(3 * kl + 1), np.arange(size), indexing="ij")
+        row = r - 2 * kl + col                                   # state-major row
+        inside = (r >= kl) & (row >= 0) & (row < size)
+        self.shape = (3 * kl + 1, size)
+        self.at = (col * self.shape[0] + r)[inside]      # slots, Fortran order
+        k, a = np.divmod(self.order[row[inside]], p)             # point, state of row
+        j, b = np.divmod(self.order[col[inside]], p)             # basis point - 1, state
+        self.kj = k * (m + 1) + j + 1                    # into (m, m+1): point, basis point
+        self.flat = (k * n + states[a]) * n + states[b]          # into df/dy (m, n, n)
+        self.diagonal = np.flatnonzero(a == b)
+        self.kj_diagonal = self.kj[self.diagonal]
+        self.weights = None                 # W = -T L at kj (``set_period``)
+
+    def set_period(self, W):
+        """W (m, m+1) = -T L of this factorisation (``_blocks``), before ``factor``."""
+        self.weights = W.ravel()[self.kj]
+
+    def factor(self, Ai, Di, what):
+        """(band LU, pivots, diagonal of U, largest |entry|) of the block of df/dy Ai
+        (m, n, n) with Di (m, m+1) = D / h_i (``_blocks``' values)."""
+        vals = Ai.ravel()[self.flat]
+        vals *= self.weights
+        vals[self.diagonal] += Di.ravel()[self.kj_diagonal]
+        ab = np.zeros(self.shape[0] * self.shape[1])
+        ab[self.at] = vals
+        ab = ab.reshape(self.shape, order="F")
+        lu, piv, info = band_lapack.factor(ab, self.kl, self.kl)
+        if info != 0:
+            raise PartitionBreakdown(f"singular {what}")
+        return lu, piv, lu[2 * self.kl], float(np.max(np.abs(vals)))
+
+    def solve(self, lu, piv, R):
+        """M^-1 R for point-major R (m p, k)."""
+        return band_lapack.solve(lu, piv, self.kl, self.kl, R[self.order])[self.back]
+
+
+def _block_solve(band, lu, piv, R):
+    """A component block's solve: dense LU factors (band None) or banded ones."""
+    if band is None:
+        return lapack.dgetrs(lu, piv, R)[0]
+    return band.solve(lu, piv, R)
 
 
 class PartitionedCondensedLU:
@@ -219,13 +332,15 @@ class PartitionedCondensedLU:
         pos = np.full(n, -1)
         pos[bd] = np.arange(bd.size)                 # state -> position in the border
         comps = []
-        for c, q, bc, br in zip(part.components, part.start_columns,
-                                part.border_columns, part.border_rows):
+        bands = part.bands or (0,) * len(part.components)
+        for c, q, bc, br, kl in zip(part.components, part.start_columns,
+                                    part.border_columns, part.border_rows, bands):
             # border columns / rows of c at points 1..m, in the border block's order
             cols = (np.arange(m)[:, None] * bd.size + pos[bc][None, :]).ravel()
             rows = (np.arange(m)[:, None] * bd.size + pos[br][None, :]).ravel()
             comps.append({"s": c, "q": q, "bc": bc, "br": br, "bcols": cols,
-                          "brows": rows, "MBc": np.empty((N, rows.size, m * c.size))})
+                          "brows": rows, "MBc": np.empty((N, rows.size, m * c.size)),
+                          "band": _BandLayout(c, m, kl, n) if kl else None})
         gammas = np.empty((N, n, n))
         self._lu_c = [[None] * N for _ in comps]
         self._Y = [np.empty((N, m * c["s"].size, c["bcols"].size)) for c in comps]
@@ -236,9 +351,12 @@ class PartitionedCondensedLU:
             c["rows"] = (flat + c["s"][None, :]).ravel()
         self.interior = np.empty((N, (m - 1) * n, n))
         self._W, self._Dh = W, Dh
+        for c in comps:
+            if c["band"] is not None:
+                c["band"].set_period(W)
         _map_intervals(lambda i: self._factor_interval(i, A[i], comps, gammas), N)
         self._comps = [{"rows": c["rows"], "MBc": c["MBc"], "bcols": c["bcols"],
-                        "brows": c["brows"]} for c in comps]
+                        "brows": c["brows"], "band": c["band"]} for c in comps]
         self.gammas = gammas
         self.reduced = CyclicLU(gammas)
 
@@ -255,17 +373,21 @@ class PartitionedCondensedLU:
         RB = _blocks(Ai, Di, W, bd, np.arange(n), first)          # (m pB, n)
         Zs = []
         for ci, c in enumerate(comps):
-            Mcc = _blocks(Ai, Di, W, c["s"], c["s"], inner)
-            lu, piv = _getrf(Mcc, f"component block {ci} in interval {i}")
-            if _ill_conditioned(lu, Mcc):
-                raise PartitionBreakdown(f"ill-conditioned component block {ci} "
-                                         f"in interval {i}")
+            what = f"component block {ci} in interval {i}"
+            if c["band"] is None:
+                Mcc = _blocks(Ai, Di, W, c["s"], c["s"], inner)
+                lu, piv = _getrf(Mcc, what)
+                diag, largest = np.diag(lu), float(np.max(np.abs(Mcc)))
+            else:
+                lu, piv, diag, largest = c["band"].factor(Ai, Di, what)
+            if _ill_conditioned(diag, largest):
+                raise PartitionBreakdown(f"ill-conditioned {what}")
             self._lu_c[ci][i] = (lu, piv)
             rhs = np.hstack([_blocks(Ai, Di, W, c["s"], c["bc"], inner),
                              _blocks(Ai, Di, W, c["s"], c["q"], first)])
             MBc = c["MBc"][i]
             MBc[...] = _blocks(Ai, Di, W, c["br"], c["s"], inner)
-            YZ, _ = lapack.dgetrs(lu, piv, rhs)
+            YZ = _block_solve(c["band"], lu, piv, rhs)
             nb = c["bcols"].size
             Y, Z = YZ[:, :nb], YZ[:, nb:]                         # (m p, .), (m p, |q|)
             self._Y[ci][i] = Y
@@ -314,7 +436,7 @@ class PartitionedCondensedLU:
             u = np.empty_like(Rc)
             for i in range(N):
                 lu, piv = self._lu_c[ci][i]
-                u[i], _ = lapack.dgetrs(lu, piv, Rc[i])
+                u[i] = _block_solve(c["band"], lu, piv, Rc[i])
             rB[:, c["brows"]] -= np.matmul(c["MBc"], u)
             us.append(u)
         wB = np.empty_like(rB)

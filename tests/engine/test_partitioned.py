@@ -112,3 +112,91 @@ def test_intervals_on_two_threads_give_bitwise_the_factorisation_of_one(monkeypa
     for k in ("2", "3"):
         for a, b in zip(out["1"], out[k]):
             assert np.array_equal(a, b)
+
+
+def ring_groups(name, p_group=60, seed=5):
+    """As ``two_groups``, but each group a ring (state k coupled to k - 1 and k + 1 mod
+    p_group, as a gas film's cells around the bearing): their blocks are banded after
+    reverse Cuthill-McKee ordering, and the partition factors them banded."""
+    rng = np.random.default_rng(seed)
+    n = 2 * p_group + 2
+    y, p, t = ca.SX.sym("y", n), ca.SX.sym("p", 2), ca.SX.sym("t")
+    rhs = []
+    for g in range(2):
+        K = -2.0 * np.eye(p_group)
+        for k in range(p_group):
+            K[k, (k + 1) % p_group] = 0.6 + 0.2 * rng.standard_normal()
+            K[k, (k - 1) % p_group] = -0.4 + 0.2 * rng.standard_normal()
+        z = y[g * p_group:(g + 1) * p_group]
+        rhs.append(ca.mtimes(ca.DM(K), z) - z ** 3 + 0.5 * y[-2] + p[0] * ca.sin(p[1] * t))
+    u, v = y[-2], y[-1]
+    load = ca.sum1(y[:p_group]) - 0.5 * ca.sum1(y[p_group:2 * p_group])
+    rhs.append(ca.vertcat(v, -4.0 * u - 0.4 * v + 0.05 * load))
+    prob = OdeProblem(ca.vertcat(*rhs), y, p, t=t, period=2 * ca.pi / p[1],
+                      param_names=["amp", "w"], name=name)
+    return prob, n
+
+
+def test_ring_components_are_factored_banded_and_solve_as_the_dense_system(monkeypatch):
+    """Two rings of 60 states, ncol 4. The cheapest partition keeps one ring whole and
+    cuts the other into a chain (the ring states of lowest index join the border): a
+    ring's block has half-bandwidth 4 (2 + 1) - 1 = 11 in band order (reverse
+    Cuthill-McKee: state bandwidth 2), a chain's 4 (1 + 1) - 1 = 7, and both are
+    factored banded. Solves against a dense solve of the assembled collocation matrix,
+    transfer matrices and multipliers against the dense condensation, and bitwise the
+    same on 1 and 2 threads."""
+    prob, n = ring_groups("part_ring")
+    bvp = PeriodicBVP(prob, [0.5, 1.3], 6, 4)
+    part = bvp.partition()
+    assert part is not None and {n - 2, n - 1} <= set(part.border)
+    assert sorted(zip((c.size for c in part.components), part.bands)) == \
+        [(60 - (part.border.size - 2), 7), (60, 11)]
+    rng = np.random.default_rng(2)
+    Y = 0.3 * rng.standard_normal((bvp.coll.n_points, n))
+    lin = bvp.coll.linearize(Y, None, np.array([0.5, 1.3]))
+    coll = bvp.coll
+    out = {}
+    rhs = rng.standard_normal((bvp.nY, 3))
+    for k in ("1", "2"):
+        monkeypatch.setenv("GFB_CASADI_THREADS", k)
+        fac = PartitionedCondensedLU(coll.dense_jacobians(lin), lin["period"],
+                                     coll.basis.L, coll.basis.D, coll.h, coll.idx, part,
+                                     lambda x: coll.jacobian_vector(lin, x))
+        out[k] = (fac.gammas.copy(), fac.interior.copy(), fac.solve(rhs))
+    for a, b in zip(out["1"], out["2"]):
+        assert np.array_equal(a, b)
+    gammas, _, x = out["1"]
+    ref = np.linalg.solve(lin["J"].toarray(), rhs)
+    assert np.max(np.abs(x - ref)) < 1e-10 * np.max(np.abs(ref))
+    dense = CondensedLU(coll.dense_blocks(lin, start_last=True), coll.idx, n)
+    np.testing.assert_allclose(gammas, dense.gammas, rtol=0,
+                               atol=1e-11 * np.max(np.abs(dense.gammas)))
+    np.testing.assert_allclose(floquet.multipliers(gammas).values,
+                               floquet.multipliers(dense.gammas).values, atol=1e-11)
+
+
+def test_band_lapack_equals_scipys_wrappers_bitwise():
+    """``band_lapack`` (cython_lapack's dgbtrf/dgbtrs through ctypes, the GIL released)
+    gives bitwise the LU and the solution of scipy's f2py wrappers of the same routines,
+    on a random band matrix that needs pivoting (a small diagonal)."""
+    from scipy.linalg import lapack
+    from gfb_casadi.continuation import band_lapack
+    rng = np.random.default_rng(3)
+    n, kl, ku = 50, 4, 3
+    ab = np.zeros((2 * kl + ku + 1, n))
+    ab[kl:] = rng.standard_normal((kl + ku + 1, n))
+    ab[kl + ku] *= 1e-3                               # the diagonal: pivoting needed
+    b = rng.standard_normal((n, 5))
+    lu, piv, info = band_lapack.factor(ab.copy(order="F"), kl, ku)
+    lu_ref, piv_ref, info_ref = lapack.dgbtrf(ab, kl, ku)
+    assert info == info_ref == 0
+    assert np.array_equal(lu, lu_ref)
+    assert np.any(piv_ref != np.arange(n))            # rows were interchanged
+    x = band_lapack.solve(lu, piv, kl, ku, b)
+    assert np.array_equal(x, lapack.dgbtrs(lu_ref, kl, ku, b, piv_ref)[0])
+    # the solution solves the dense matrix
+    A = np.zeros((n, n))
+    for j in range(n):
+        for i in range(max(0, j - ku), min(n, j + kl + 1)):
+            A[i, j] = ab[kl + ku + i - j, j]
+    assert np.max(np.abs(A @ x - b)) < 1e-9 * np.max(np.abs(b))
