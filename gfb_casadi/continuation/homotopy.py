@@ -108,7 +108,8 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
 
 
 def continue_to_arclength(problem, orbit, param, target: float, ds: float,
-                          max_steps: int = 100, tol: float = 1e-9):
+                          max_steps: int = 100, tol: float = 1e-9,
+                          floor: float | None = None):
     """The orbit at ``param = target`` from ``orbit`` by pseudo-arclength continuation in
     ``param`` (``continue_periodic``, no special points located) until a point passes
     the target, then Newton at the target from the linear interpolation in ``param``
@@ -119,7 +120,9 @@ def continue_to_arclength(problem, orbit, param, target: float, ds: float,
 
     ds: first arclength step (the unknowns' weighted norm and the parameter, as in
     ``continue_periodic``; up to 4 ds), its sign set towards the target; the branch may
-    turn back at folds down to the start minus the whole way. Returns a PeriodicOrbit,
+    turn back at folds down to the start minus the whole way, or to ``floor`` when
+    given (the end of the parameter's meaningful range behind the start: the path
+    stops there). Returns a PeriodicOrbit,
     ``success`` False (never an exception) with the reason when the target is not
     reached in ``max_steps`` points."""
     from .arclength import continue_periodic
@@ -131,7 +134,13 @@ def continue_to_arclength(problem, orbit, param, target: float, ds: float,
     total = target - start
     if total == 0:
         return orbit
-    lo, hi = sorted((start - total, target))
+    back = start - total
+    if floor is not None:
+        if not np.isfinite(floor) or (start - floor) * np.sign(total) < 0:
+            raise ValueError(f"continue_to_arclength: floor {floor!r} must lie behind "
+                             f"the start {start!r} (away from the target)")
+        back = floor if (back - floor) * np.sign(total) < 0 else back
+    lo, hi = sorted((back, target))
     branch = continue_periodic(problem, orbit, free=param, ds=np.copysign(abs(ds), total),
                                ds_max=4 * abs(ds), max_steps=max_steps,
                                bounds={param: (lo, hi)}, locate=False, tol=tol)

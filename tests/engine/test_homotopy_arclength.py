@@ -58,3 +58,24 @@ def test_arclength_homotopy_reports_a_target_it_does_not_reach():
     for bad in ({"ds": 0.0}, {"ds": float("nan")}):
         with pytest.raises(ValueError, match="ds must be finite"):
             continue_to_arclength(prob, start, "F", 1.0, **bad)
+
+
+def test_arclength_homotopy_stops_where_its_path_turns_back_past_the_floor():
+    """From the lower branch at F = 0.5 the path to F = 1 runs back along the middle
+    branch to its fold at F ~ 0.12 (harmonic balance) before it can rise on the upper
+    one: with the default room behind the start (down to 0.5 - 0.5 = 0) it arrives;
+    with ``floor`` 0.3 it stops at its first point below 0.3, before the fold, and says
+    so."""
+    prob = duffing()
+    start = solve_periodic(prob, np.zeros((10, 2)), {"F": 0.0}, ntst=16, ncol=4)
+    lower = continue_to(prob, start, "F", 0.5)
+    assert lower.success
+    free = continue_to_arclength(prob, lower, "F", 1.0, ds=0.1, max_steps=200)
+    assert free.success and free.params["F"] == 1.0
+    floored = continue_to_arclength(prob, lower, "F", 1.0, ds=0.1, max_steps=200,
+                                    floor=0.3)
+    assert not floored.success and "bounds" in floored.message
+    reached = float(floored.message.split("reached ")[1].split()[0])
+    assert 0.13 < reached < 0.3
+    with pytest.raises(ValueError, match="floor"):
+        continue_to_arclength(prob, lower, "F", 1.0, ds=0.1, floor=0.6)
