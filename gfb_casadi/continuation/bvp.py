@@ -73,6 +73,7 @@ RELATIVE_RESIDUAL = 1e-8
 # choices made from df/dy's pattern alone (the linear solver, the state partition), per
 # (what, sizes, pattern): the same for every problem object of that pattern
 _PATTERN_CACHE: dict = {}
+FILL_MESH = 8            # intervals of the mesh on which the fill is counted
 
 
 def _pattern_key(coll) -> tuple:
@@ -205,19 +206,27 @@ class PeriodicBVP:
         no more entries than the condensed solver's dense interval blocks,
         ``N (m + 1) n^2``, else "condensed". The fill is that of the pattern with
         diagonally dominant values (so SuperLU's ordering and no pivoting decide it): it
-        depends on the pattern alone, the same on every machine, run and worker, and is
-        computed once per problem and mesh size. A 200-state rotor-gas-film model
-        (ntst 12, ncol 4) fills its factors to 6.9e6 entries against 2.4e6 in the
-        blocks, and SuperLU took 2.3-8.9 s per factorisation against 0.41 s condensed;
-        chains of sparsely coupled modes (no fill: 6.0e4) are the other way round
-        (0.009 s against 0.28 s). Judging by one point's df/dy instead, as before,
-        missed the fill made by the coupling within the collocation intervals. Kept per
-        pattern and mesh size for the process (``_PATTERN_CACHE``): 0.8-1 s per branch
-        job of a map on the 200-state model, whose every job rebuilds the problem."""
-        key = ("solver", self.coll.N, self.coll.m) + _pattern_key(self.coll)
+        depends on the pattern alone, the same on every machine, run and worker. It is
+        counted on a uniform mesh of ``min(N, FILL_MESH)`` intervals, once per pattern
+        and ncol: the fill per interval grows with the mesh while the blocks' do not
+        (the 200-state rotor-gas-film model, ncol 4: factors / blocks 1.2, 1.8, 2.9,
+        2.9, 4.2, 5.1, 6.8 at 4, 6, 8, 12, 16, 20, 24 intervals), so a finer mesh only
+        favours the condensed solver more, and the count, 0.5 s at 8 intervals, took
+        1.2-8.5 s at 12-24 (each new mesh size of a map's jobs paid it again in each
+        worker). That model fills its factors to 6.9e6 entries against 2.4e6 in the
+        blocks at 12 intervals, and SuperLU took 2.3-8.9 s per factorisation against
+        0.41 s condensed; chains of sparsely coupled modes (no fill: 6.0e4) are the
+        other way round (0.009 s against 0.28 s). Judging by one point's df/dy instead,
+        as before, missed the fill made by the coupling within the collocation
+        intervals. Kept per pattern for the process (``_PATTERN_CACHE``)."""
+        N = min(self.coll.N, FILL_MESH)
+        key = ("solver", N, self.coll.m) + _pattern_key(self.coll)
         if key not in _PATTERN_CACHE:
-            lin = self.coll.linearize(Y, T, p, assemble=True)
-            blocks = self.coll.N * (self.coll.m + 1) * self.problem.n ** 2
+            coll = self.coll if N == self.coll.N else \
+                Collocation(self.problem, N, self.coll.m, self.coll.scheme)
+            Yc = Y if coll is self.coll else np.zeros((coll.n_points, self.problem.n))
+            lin = coll.linearize(Yc, T, p, assemble=True)
+            blocks = N * (coll.m + 1) * self.problem.n ** 2
             _PATTERN_CACHE[key] = "splu" if lu_pattern_nnz(lin["J"]) <= blocks \
                 else "condensed"
         return _PATTERN_CACHE[key]

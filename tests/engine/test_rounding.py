@@ -83,6 +83,28 @@ def test_the_linear_solver_follows_the_pattern_not_the_clock():
     assert mixed._auto_solver(Y, 6.0, np.array([0.25, 1.0])) == "condensed"
 
 
+def test_the_fill_is_counted_on_the_reference_mesh_and_holds_on_finer_ones():
+    """On a mesh finer than ``FILL_MESH`` the solver is chosen from the fill on
+    ``FILL_MESH`` intervals (a fine mesh's count cost seconds); the choice must be the
+    one the fine mesh's own count makes: for the mixed modes (dense df/dy) the factors
+    of 20 intervals outgrow the blocks as well, for the chain they stay below."""
+    from gfb_casadi.continuation import bvp as bvp_module
+    n, N, m = 40, 20, 3
+    assert N > bvp_module.FILL_MESH
+    p = np.array([0.25, 1.0])
+    for mixed, kind in ((True, "condensed"), (False, "splu")):
+        prob = hopf_normal_form(np.linspace(0.2, 1.0, n - 2), mixed=mixed,
+                                name=f"fill_ref_{mixed}")
+        fine = PeriodicBVP(prob, p, N, m)
+        Y = np.random.default_rng(1).standard_normal((N * m, n))
+        J = fine.coll.linearize(Y, 6.0, p)["J"]
+        own = "splu" if lu_pattern_nnz(J) <= N * (m + 1) * n ** 2 else "condensed"
+        assert own == kind
+        assert fine._auto_solver(Y, 6.0, p) == kind
+        key = ("solver", bvp_module.FILL_MESH, m) + bvp_module._pattern_key(fine.coll)
+        assert bvp_module._PATTERN_CACHE[key] == kind
+
+
 @pytest.mark.parametrize("ncol, exact", [
     (2, [0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6]),
     (3, [0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])])
