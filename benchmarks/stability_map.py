@@ -98,6 +98,13 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   after it: RESULT step_plain_s=0.268 step_bifurcation_s=1.215 first_orbit_s=2.05
   map_s=520.9 codegen_full_s=10.5 (the steps at a slow moment: 0.170-0.192 and
   0.81-0.96 s in the two runs right after).
+  Fifth pass (docs/numerics.md; commit 27f17d9 and this one back to back): the films'
+  interval blocks factored banded (``continuation/band_lapack.py``), a factorisation
+  0.086 -> 0.065 s on two threads; plain step 0.182-0.205 -> 0.167-0.194 s, bifurcation
+  step 0.965-1.016 -> 0.791-0.877 s, the map 507 s / 978 s of CPU -> 417 s / 803 s of
+  CPU, the same thresholds within 3e-9 rad/s. One whole run after it (its steps at a
+  slow moment of the machine): RESULT step_plain_s=0.243 step_bifurcation_s=0.853
+  first_orbit_s=2.70 map_s=409.9 codegen_full_s=10.0.
 """
 from __future__ import annotations
 
