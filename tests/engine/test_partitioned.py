@@ -11,25 +11,32 @@ from gfb_casadi.continuation.newton import CondensedLU
 from gfb_casadi.continuation.partitioned import PartitionedCondensedLU
 
 
-def two_groups(name, p_group=10, seed=4):
-    """y = (group a (p_group), group b (p_group), border (2)); each group a damped,
-    densely coupled linear system with a cubic term, driven by the border state u and
-    by the forcing; the border (u, v) a damped oscillator loaded by both groups' sums.
-    Parameters (amp, w): forcing amplitude, frequency (rad/s); period 2 pi / w."""
-    rng = np.random.default_rng(seed)
+def groups_and_border(name, matrices, load_gain):
+    """y = (group a, group b, border (2)); group g: z' = K_g z - z^3 + 0.5 u + amp sin(w t)
+    (matrices: [K_a, K_b], p_group x p_group); the border (u, v) a damped oscillator
+    loaded by ``load_gain`` times the groups' sums (a's minus half of b's). Parameters
+    (amp, w): forcing amplitude, frequency (rad/s); period 2 pi / w. Returns (problem, n)."""
+    p_group = matrices[0].shape[0]
     n = 2 * p_group + 2
     y, p, t = ca.SX.sym("y", n), ca.SX.sym("p", 2), ca.SX.sym("t")
     rhs = []
-    for g in range(2):
-        K = -np.eye(p_group) * 2.0 + 0.3 * rng.standard_normal((p_group, p_group))
+    for g, K in enumerate(matrices):
         z = y[g * p_group:(g + 1) * p_group]
         rhs.append(ca.mtimes(ca.DM(K), z) - z ** 3 + 0.5 * y[-2] + p[0] * ca.sin(p[1] * t))
     u, v = y[-2], y[-1]
     load = ca.sum1(y[:p_group]) - 0.5 * ca.sum1(y[p_group:2 * p_group])
-    rhs.append(ca.vertcat(v, -4.0 * u - 0.4 * v + 0.2 * load))
+    rhs.append(ca.vertcat(v, -4.0 * u - 0.4 * v + load_gain * load))
     prob = OdeProblem(ca.vertcat(*rhs), y, p, t=t, period=2 * ca.pi / p[1],
                       param_names=["amp", "w"], name=name)
     return prob, n
+
+
+def two_groups(name, p_group=10, seed=4):
+    """``groups_and_border`` with each group a damped, densely coupled linear system."""
+    rng = np.random.default_rng(seed)
+    matrices = [-np.eye(p_group) * 2.0 + 0.3 * rng.standard_normal((p_group, p_group))
+                for _ in range(2)]
+    return groups_and_border(name, matrices, 0.2)
 
 
 def test_partition_of_two_groups_and_a_border():
@@ -115,26 +122,18 @@ def test_intervals_on_two_threads_give_bitwise_the_factorisation_of_one(monkeypa
 
 
 def ring_groups(name, p_group=60, seed=5):
-    """As ``two_groups``, but each group a ring (state k coupled to k - 1 and k + 1 mod
-    p_group, as a gas film's cells around the bearing): their blocks are banded after
-    reverse Cuthill-McKee ordering, and the partition factors them banded."""
+    """``groups_and_border`` with each group a ring (state k coupled to k - 1 and k + 1
+    mod p_group, as a gas film's cells around the bearing): their blocks are banded
+    after reverse Cuthill-McKee ordering, and the partition factors them banded."""
     rng = np.random.default_rng(seed)
-    n = 2 * p_group + 2
-    y, p, t = ca.SX.sym("y", n), ca.SX.sym("p", 2), ca.SX.sym("t")
-    rhs = []
-    for g in range(2):
+    matrices = []
+    for _ in range(2):
         K = -2.0 * np.eye(p_group)
         for k in range(p_group):
             K[k, (k + 1) % p_group] = 0.6 + 0.2 * rng.standard_normal()
             K[k, (k - 1) % p_group] = -0.4 + 0.2 * rng.standard_normal()
-        z = y[g * p_group:(g + 1) * p_group]
-        rhs.append(ca.mtimes(ca.DM(K), z) - z ** 3 + 0.5 * y[-2] + p[0] * ca.sin(p[1] * t))
-    u, v = y[-2], y[-1]
-    load = ca.sum1(y[:p_group]) - 0.5 * ca.sum1(y[p_group:2 * p_group])
-    rhs.append(ca.vertcat(v, -4.0 * u - 0.4 * v + 0.05 * load))
-    prob = OdeProblem(ca.vertcat(*rhs), y, p, t=t, period=2 * ca.pi / p[1],
-                      param_names=["amp", "w"], name=name)
-    return prob, n
+        matrices.append(K)
+    return groups_and_border(name, matrices, 0.05)
 
 
 def test_ring_components_are_factored_banded_and_solve_as_the_dense_system(monkeypatch):
