@@ -74,8 +74,8 @@ class PartitionBreakdown(sla.LinAlgError):
 class StatePartition:
     """components: state indices of each diagonal block, in band order (reverse
     Cuthill-McKee of the block's symmetrised pattern); border: the border's state
-    indices (sorted); bands[c]: the half-bandwidth of component c's block (m points per
-    state, states in band order), 0 where the block is factored densely;
+    indices (sorted); layouts[c]: the ``_BandLayout`` of component c's block where it
+    is factored banded, else None (``bands``: their half-bandwidths, 0 for dense);
     start_columns[c]: the states of point 0 that the rows of
     component c depend on (its own and border neighbours); border_columns[c]: the
     border states that c's rows depend on; border_rows[c]: the border states whose rows
@@ -90,7 +90,13 @@ class StatePartition:
     flops: float
     dense_flops: float
     pattern: tuple = ()        # (rows, cols) of df/dy's nonzeros
-    bands: tuple = ()          # half-bandwidth per component (0: dense)
+    layouts: tuple = ()        # _BandLayout or None per component
+
+    @property
+    def bands(self) -> tuple:
+        """Half-bandwidth of each component's block, 0 where it is factored densely."""
+        return tuple(0 if b is None else b.kl for b in self.layouts) or \
+            (0,) * len(self.components)
 
 
 def _block_cost(mp: int, rhs: int, kl: int) -> float:
@@ -185,7 +191,8 @@ def find_partition(S_rows, S_cols, n: int, m: int) -> StatePartition | None:
     return StatePartition(tuple(c for c, _ in banded), border, tuple(starts), tuple(bcols),
                           tuple(brows), float(cost), float(dense),
                           (np.asarray(S_rows, int), np.asarray(S_cols, int)),
-                          tuple(kl for _, kl in banded))
+                          tuple(_BandLayout(c, m, kl, n) if kl else None
+                                for c, kl in banded))
 
 
 def _blocks(A, Dh, W, rows, cols, points):
@@ -276,17 +283,16 @@ class _BandLayout:
         self.flat = (k * n + states[a]) * n + states[b]          # into df/dy (m, n, n)
         self.diagonal = np.flatnonzero(a == b)
         self.kj_diagonal = self.kj[self.diagonal]
-        self.weights = None                 # W = -T L at kj (``set_period``)
 
-    def set_period(self, W):
-        """W (m, m+1) = -T L of this factorisation (``_blocks``), before ``factor``."""
-        self.weights = W.ravel()[self.kj]
+    def weights(self, W):
+        """W (m, m+1) = -T L of a factorisation (``_blocks``) at the band's entries."""
+        return W.ravel()[self.kj]
 
-    def factor(self, Ai, Di, what):
+    def factor(self, Ai, Di, weights, what):
         """(band LU, pivots, diagonal of U, largest |entry|) of the block of df/dy Ai
-        (m, n, n) with Di (m, m+1) = D / h_i (``_blocks``' values)."""
+        (m, n, n) with Di (m, m+1) = D / h_i and ``weights(W)`` (``_blocks``' values)."""
         vals = Ai.ravel()[self.flat]
-        vals *= self.weights
+        vals *= weights
         vals[self.diagonal] += Di.ravel()[self.kj_diagonal]
         ab = np.zeros(self.shape[0] * self.shape[1])
         ab[self.at] = vals
@@ -332,15 +338,16 @@ class PartitionedCondensedLU:
         pos = np.full(n, -1)
         pos[bd] = np.arange(bd.size)                 # state -> position in the border
         comps = []
-        bands = part.bands or (0,) * len(part.components)
-        for c, q, bc, br, kl in zip(part.components, part.start_columns,
-                                    part.border_columns, part.border_rows, bands):
+        layouts = part.layouts or (None,) * len(part.components)
+        for c, q, bc, br, band in zip(part.components, part.start_columns,
+                                      part.border_columns, part.border_rows, layouts):
             # border columns / rows of c at points 1..m, in the border block's order
             cols = (np.arange(m)[:, None] * bd.size + pos[bc][None, :]).ravel()
             rows = (np.arange(m)[:, None] * bd.size + pos[br][None, :]).ravel()
             comps.append({"s": c, "q": q, "bc": bc, "br": br, "bcols": cols,
                           "brows": rows, "MBc": np.empty((N, rows.size, m * c.size)),
-                          "band": _BandLayout(c, m, kl, n) if kl else None})
+                          "band": band,
+                          "weights": None if band is None else band.weights(W)})
         gammas = np.empty((N, n, n))
         self._lu_c = [[None] * N for _ in comps]
         self._Y = [np.empty((N, m * c["s"].size, c["bcols"].size)) for c in comps]
@@ -351,9 +358,6 @@ class PartitionedCondensedLU:
             c["rows"] = (flat + c["s"][None, :]).ravel()
         self.interior = np.empty((N, (m - 1) * n, n))
         self._W, self._Dh = W, Dh
-        for c in comps:
-            if c["band"] is not None:
-                c["band"].set_period(W)
         _map_intervals(lambda i: self._factor_interval(i, A[i], comps, gammas), N)
         self._comps = [{"rows": c["rows"], "MBc": c["MBc"], "bcols": c["bcols"],
                         "brows": c["brows"], "band": c["band"]} for c in comps]
@@ -379,7 +383,7 @@ class PartitionedCondensedLU:
                 lu, piv = _getrf(Mcc, what)
                 diag, largest = np.diag(lu), float(np.max(np.abs(Mcc)))
             else:
-                lu, piv, diag, largest = c["band"].factor(Ai, Di, what)
+                lu, piv, diag, largest = c["band"].factor(Ai, Di, c["weights"], what)
             if _ill_conditioned(diag, largest):
                 raise PartitionBreakdown(f"ill-conditioned {what}")
             self._lu_c[ci][i] = (lu, piv)
