@@ -119,12 +119,9 @@ def first_orbit(prob, model, guess, params, period, ntst, ncol):
             # the path in delta stops where it turns back below delta 0 (a ring at -delta
             # moves as one at +delta half an excitation period later: nothing new, and
             # 690 rad/s at dh/c 0.4 spent its last points between 0 and -0.2)
-            if orbit.success and orbit.params["delta"] != params["delta"]:
-                orbit = continue_to_arclength(prob, orbit, "delta", params["delta"],
-                                              ds=ARCLENGTH_DS, max_steps=ARCLENGTH_STEPS,
-                                              floor=0.0)
-            elif not orbit.success:
-                orbit = continue_to_arclength(prob, base, "delta", params["delta"],
+            start = orbit if orbit.success else base
+            if start.params["delta"] != params["delta"]:
+                orbit = continue_to_arclength(prob, start, "delta", params["delta"],
                                               ds=ARCLENGTH_DS, max_steps=ARCLENGTH_STEPS,
                                               floor=0.0)
             return orbit
