@@ -99,7 +99,7 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   map_s=520.9 codegen_full_s=10.5 (the steps at a slow moment: 0.170-0.192 and
   0.81-0.96 s in the two runs right after).
   Fifth pass (docs/numerics.md; commit 27f17d9 and this one back to back): the films'
-  interval blocks factored banded (``continuation/band_lapack.py``), a factorisation
+  interval blocks factored banded (``continuation/nogil_lapack.py``), a factorisation
   0.086 -> 0.065 s on two threads; plain step 0.182-0.205 -> 0.167-0.194 s, bifurcation
   step 0.965-1.016 -> 0.791-0.877 s, the map 507 s / 978 s of CPU -> 417 s / 803 s of
   CPU, the same thresholds within 3e-9 rad/s. One whole run after it (its steps at a
@@ -216,11 +216,12 @@ def bifurcation_step_time(case_path, speed=2000.0, wex=345.0, delta=0.2,
     if not b.special_points:
         return float("nan"), "none", float("nan"), float("nan")
     sp = b.special_points[0]
-    # points: 0 (start, before stamps[0]) .. sp.index - 1, the special point sp.index,
-    # then the point after it; stamps[k] is when point k was recorded (k >= 1)
+    # points: 0 (the start) .. sp.index - 1, the special point sp.index, then the point
+    # after it; stamps[0] is the call, stamps[k + 1] the record of point k (the start's
+    # record calls on_point too)
     before, after = sp.index - 1, sp.index + 1
-    dt = stamps[after] - stamps[max(before, 0)]
-    plain = (stamps[max(before, 0)] - stamps[0]) / max(before, 1)
+    dt = stamps[after + 1] - stamps[before + 1]
+    plain = (stamps[before + 1] - stamps[1]) / max(before, 1)
     return dt, sp.kind, sp.parameter, plain
 
 
@@ -328,7 +329,7 @@ def nonlinear_main(args):
     """The nonlinear figures, then ``RESULT step_plain_s=.. step_bifurcation_s=..
     first_orbit_s=.. map_s=.. codegen_full_s=..`` as the last line (``skipped`` for a
     figure left out)."""
-    from gfb_casadi.continuation.partitioned import threads
+    from gfb_casadi.continuation.pool import threads
     print(f"factorisation threads: {threads()} (GFB_CASADI_THREADS; the map's workers "
           "use 1 each)", flush=True)
     spt, n, how, first, npt = nonlinear_step_time(args.nonlinear_case)
