@@ -29,7 +29,7 @@ from typing import Any, Callable, ContextManager, Iterator, Sequence
 from gfb_casadi.progress import Progress
 
 # GFB_CASADI_THREADS: the workers share the cores already, so each factors the
-# collocation intervals on one thread (continuation.partitioned.threads)
+# collocation intervals on one thread (continuation.pool.threads)
 WORKER_ENV = {"GFB_CASADI_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1", "OMP_WAIT_POLICY": "passive"}
 

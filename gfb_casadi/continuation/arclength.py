@@ -116,7 +116,7 @@ class _Continuation:
         if not res.success:
             return res, None
         try:
-            return res, bvp.factor(res.z)
+            return res, bvp.factor(res.z, multipliers=True)
         except LINALG_ERRORS as exc:
             res.success, res.status = False, 3
             res.message = f"singular Jacobian at the corrected point: {exc}"
@@ -362,7 +362,7 @@ def resume_periodic(problem, target, max_steps=100, index=None, progress=None,
         bounds = {k: tuple(v) for k, v in json.loads(str(attrs.get("bounds", "{}"))).items()}
     writer = _Reopened(fh, g)
     cont = _Continuation(problem, bvp, z, t, ds, st, bounds, writer, old, progress)
-    cont.F = bvp.factor(z)
+    cont.F = bvp.factor(z, multipliers=True)
     res_orbit = bvp.orbit(z, _Converged(int(old.newton_iterations[-1]),
                                         float(old.residual_norm[-1])), cont.F)
     return _finish(cont, max_steps, res_orbit)

@@ -22,6 +22,7 @@ from .collocation import Collocation
 from .newton import (LINALG_ERRORS, SPLU_OPTS, BorderedSolver, CondensedLU, NewtonResult,
                      SparseLU, chord, newton)
 from .partitioned import PartitionBreakdown, PartitionedCondensedLU, find_partition
+from .pool import background
 
 
 @dataclass
@@ -36,12 +37,20 @@ class Factorization:
     fac: object
     B: np.ndarray
     X: np.ndarray
+    floquet: object = None      # pending floquet.multipliers (``pool.background``)
 
     def gammas(self, coll) -> np.ndarray:
         """Floquet transfer matrices (N, n, n) at z."""
         if not isinstance(self.fac, SparseLU):
             return self.fac.gammas
         return floquet.transfer_matrices_sparse(coll, self.lin)
+
+    def multipliers(self, coll, floor: float) -> floquet.Multipliers:
+        """``floquet.multipliers`` of the transfer matrices at z (those started with the
+        factorisation, when ``PeriodicBVP.factor`` was asked for them)."""
+        if self.floquet is not None:
+            return self.floquet.result()
+        return floquet.multipliers(self.gammas(coll), floor=floor)
 
 
 @dataclass
@@ -145,10 +154,13 @@ class PeriodicBVP:
         R = self.coll.residual(Y, T, p)
         return np.concatenate([R, self._border_rows(z)[1]])
 
-    def factor(self, z) -> "Factorization":
+    def factor(self, z, multipliers: bool = False) -> "Factorization":
         """Linearise at z and factor the collocation block (solver chosen by
         ``self.linear_solver``: "condensed", "partitioned", "splu" or "auto", see
-        ``_auto_solver`` and ``_factor_block``)."""
+        ``_auto_solver`` and ``_factor_block``). With ``multipliers`` (a point whose
+        orbit will be made), the Floquet multipliers start on a second thread as soon as
+        the condensation has made the transfer matrices, beside its cyclic elimination
+        (``pool.background``; at once with one thread), for ``orbit``."""
         Y, T, p = self.unpack(z)
         kind = self.linear_solver
         if kind == "partitioned":
@@ -156,7 +168,14 @@ class PeriodicBVP:
         if kind == "auto":
             kind = self._auto_solver(Y, T, p)
         lin = self.coll.linearize(Y, T, p, assemble=(kind == "splu"))
-        fac = self._factor_block(kind, lin)
+        pending = []
+        on_gammas = None
+        if multipliers and kind != "splu":
+            floor = self.floquet_floor
+
+            def on_gammas(gammas):
+                pending.append(background(floquet.multipliers, gammas, 1e-8, floor))
+        fac = self._factor_block(kind, lin, on_gammas)
         fac.norm_inf = self.coll.jacobian_norm_bound(lin)
         cols = []
         if self.auto:
@@ -165,9 +184,14 @@ class PeriodicBVP:
             cols.append(lin["dp"][:, self.free])
         B = np.array(cols).T.reshape(self.nY, -1)
         X = fac.solve(B).reshape(B.shape) if B.shape[1] else B
-        return Factorization(z.copy(), lin, fac, B, X)
+        return Factorization(z.copy(), lin, fac, B, X, pending[-1] if pending else None)
 
-    def _factor_block(self, kind, lin):
+    @property
+    def floquet_floor(self) -> float:
+        """The problem's ``floor`` of ``floquet.multipliers`` (0 unless it sets one)."""
+        return getattr(self.problem, "floquet_floor", 0.0)
+
+    def _factor_block(self, kind, lin, on_gammas=None):
         """The factorisation of the collocation block: SuperLU ("splu"), or the condensed
         LU, partitioned (``partitioned.PartitionedCondensedLU``) when the states split into
         weakly coupled groups (``self.partition()``) under "auto" or "partitioned", and
@@ -183,11 +207,11 @@ class PeriodicBVP:
             try:
                 return PartitionedCondensedLU(coll.dense_jacobians(lin), lin["period"],
                                               coll.basis.L, coll.basis.D, coll.h,
-                                              coll.idx, part, matvec)
+                                              coll.idx, part, matvec, on_gammas)
             except PartitionBreakdown:
                 pass
         return CondensedLU(coll.condensation_blocks(lin), coll.idx, self.problem.n,
-                           matvec=matvec, transposed=True)
+                           matvec=matvec, transposed=True, on_gammas=on_gammas)
 
     def partition(self):
         """The ``partitioned.StatePartition`` of the problem's df/dy pattern for this
@@ -327,9 +351,8 @@ class PeriodicBVP:
         """PeriodicOrbit with multipliers from the factorisation F at z (made if None)."""
         Y, T, p = self.unpack(z)
         try:
-            F = self.factor(z) if F is None else F
-            mult = floquet.multipliers(F.gammas(self.coll),
-                                       floor=getattr(self.problem, "floquet_floor", 0.0))
+            F = self.factor(z, multipliers=True) if F is None else F
+            mult = F.multipliers(self.coll, self.floquet_floor)
         except LINALG_ERRORS as exc:           # singular blocks: no multipliers
             return self._orbit_without_multipliers(z, res, str(exc))
         lin = F.lin
@@ -432,7 +455,7 @@ def solve_periodic(problem, guess, params=None, period=None, ntst=40, ncol=4,
     bvp.set_phase_reference(z0)
     res = bvp.solve(z0, tol=tol, max_iter=max_iter)
     try:
-        F = bvp.factor(res.z)
+        F = bvp.factor(res.z, multipliers=True)
     except LINALG_ERRORS:
         F = None
     orbit = bvp.orbit(res.z, res, F)

@@ -123,24 +123,50 @@ def product_error_bound(gammas: np.ndarray):
     Gamma_0`` and suffix ``S_k = Gamma_{N-1} .. Gamma_{k+1}`` products (each rounding
     error is carried by the exact factors around it; far below ``n eps prod ||Gamma_k||``
     when the transfer matrices' norms come from scaling rather than growth), and
-    log10 of ``prod ||Gamma_k||`` (the spread the lifted groups must absorb)."""
+    log10 of ``prod ||Gamma_k||`` (the spread the lifted groups must absorb). The
+    prefix products are the product's own partial products; the suffix norms come from
+    ``suffix_norm_estimates``, without forming the suffix products."""
     N, n, _ = gammas.shape
     prefix = [np.eye(n)]
     for G in gammas:
         prefix.append(G @ prefix[-1])
-    suffix = [np.eye(n)]
-    for G in gammas[:0:-1]:
-        suffix.append(suffix[-1] @ G)
-    suffix = suffix[::-1]                       # suffix[k] = Gamma_{N-1} .. Gamma_{k+1}
     with np.errstate(over="ignore", invalid="ignore"):
         pn = norm2_estimate(np.array(prefix[:-1]))
-        sn = norm2_estimate(np.array(suffix))
+        sn = suffix_norm_estimates(gammas)
         gn = norm2_estimate(gammas)
         err = float(n * EPS * np.sum(sn * gn * pn))
     log_bound = float(np.sum(np.log10(np.maximum(gn, 1e-300))))
     if not np.isfinite(err):
         err = np.inf
     return prefix[-1], err, log_bound
+
+
+def suffix_norm_estimates(gammas: np.ndarray, probes: int = 8) -> np.ndarray:
+    """(N,) estimates of ``||S_k||_2``, ``S_k = Gamma_{N-1} .. Gamma_{k+1}`` (S_{N-1} = I),
+    by one power step on ``S_k S_k^T`` from the same fixed probe block V (n, probes):
+    ``||S_k U_k||_F / ||U_k||_F`` with ``U_k = S_k^T V`` (x 1.1, as ``norm2_estimate``).
+    The U_k come from one backward pass of transposed products (``U_k = Gamma_{k+1}^T
+    U_{k+1}``), the ``S_k U_k`` from one forward pass in which the blocks of all k
+    travel side by side: 2 N products with ``probes`` to ``(N - 1) probes`` columns
+    instead of N - 1 products of n x n matrices. Each estimate lies below ``||S_k||_2``
+    and above ``||U_k||_F / ||V||_F``; a suffix product dominated by its largest
+    singular values (the growth or decay of the modes) is met closely. V is drawn from
+    a fixed seed: the same estimates on every run."""
+    N, n, _ = gammas.shape
+    V = np.random.default_rng(0).standard_normal((n, min(probes, n)))
+    U = [V]
+    for G in gammas[:0:-1]:                     # U_k = Gamma_{k+1}^T U_{k+1}
+        U.append(G.T @ U[-1])
+    U = U[::-1]                                 # U[k] = S_k^T V
+    p = V.shape[1]
+    acc = np.empty((n, 0))
+    for j in range(1, N):                       # chain k starts at Gamma_{k+1}
+        acc = gammas[j] @ np.hstack([acc, U[j - 1]])
+    out = np.ones(N)
+    for k in range(N - 1):
+        top = np.linalg.norm(acc[:, k * p:(k + 1) * p])
+        out[k] = top / max(float(np.linalg.norm(U[k])), 1e-300)
+    return 1.1 * out
 
 
 def norm2_estimate(gammas: np.ndarray, iterations: int = 6) -> np.ndarray:

@@ -25,6 +25,8 @@ import scipy.linalg as sla
 from scipy.linalg import blas, lapack
 from scipy.sparse.linalg import splu
 
+from .nogil_lapack import triangular_solve
+
 SPLU_OPTS = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.1}
 LINALG_ERRORS = (RuntimeError, ValueError, sla.LinAlgError, np.linalg.LinAlgError)
 
@@ -44,7 +46,7 @@ class SparseLU:
 
 
 _getrf, _getrs, _trtrs = lapack.dgetrf, lapack.dgetrs, lapack.dtrtrs
-_gemm, _trsv = blas.dgemm, blas.dtrsv
+_trsv = blas.dtrsv
 
 
 def _triangular_solve(a, bt, lower):
@@ -87,10 +89,12 @@ class CondensedLU:
     (right-hand sides ``U_end^-1 (L^-1 P r)_end``), then one back substitution
     ``U^-1 (L^-1 P r - Y x_i)`` per interval. The factors stay in LAPACK's
     (column-major) layout, so the triangular solves read them without copies.
-    Attributes: gammas (N, n, n); interior (N, (m-1) n, n) (made on use).
+    Attributes: gammas (N, n, n); interior (N, (m-1) n, n) (made on use). on_gammas:
+    callable(gammas), called once the transfer matrices are made, before the cyclic
+    elimination.
     """
 
-    def __init__(self, blocks, idx, n, matvec=None, transposed=False):
+    def __init__(self, blocks, idx, n, matvec=None, transposed=False, on_gammas=None):
         if transposed:
             if matvec is None:
                 raise ValueError("transposed blocks need a matvec")
@@ -123,6 +127,8 @@ class CondensedLU:
         self._store, self._perm, self._u_end = store, perms, u_end
         self._y_t = store[:, mn:, :]                         # (N, n, m n): Y_i^T
         self.gammas = gammas                                 # y_{i+1} = Gamma_i y_i
+        if on_gammas is not None:           # before the cyclic elimination, which reads
+            on_gammas(gammas)
         self.reduced = CyclicLU(gammas)
 
     @property
@@ -180,7 +186,9 @@ class CyclicLU:
     Eliminates x_1 .. x_{N-1} one at a time by Gaussian elimination with row pivoting
     over the pair of equations that contain it (AUTO's scheme), keeping a relation
     ``A x_0 + B x_k = c``; no products of the Gamma_i are formed, so very large and very
-    small multipliers do not spoil the solution.
+    small multipliers do not spoil the solution. The elimination releases the GIL in
+    every LAPACK and BLAS call (``nogil_lapack``; numpy's products), so that the Floquet
+    multipliers can be computed beside it (``PeriodicBVP.factor``).
     """
 
     def __init__(self, gammas):
@@ -211,12 +219,12 @@ class CyclicLU:
             a = top < n
             Mt[a, :n] = A[top[a]]
             Mt[up, n + np.arange(up.size)] = 1.0
-            Y1, info = _trtrs(L11, Mt, lower=1, unitdiag=1, overwrite_b=1)
+            Y1, info = triangular_solve(L11, Mt, lower=True, unitdiag=True)
             _lapack_check(info, "cyclic elimination")
             Mb = np.zeros((n, n + up.size), order="F")
             b = bot < n
             Mb[b, :n] = A[bot[b]]
-            Y2 = _gemm(-1.0, L21, Y1, 1.0, Mb, overwrite_c=1)  # Mb - L21 Y1
+            Y2 = Mb - L21 @ Y1
             self.perms.append(perm)
             self.LU11.append(L11)
             self.L21.append(L21)

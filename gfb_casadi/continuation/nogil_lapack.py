@@ -1,18 +1,24 @@
-"""LAPACK's banded LU (dgbtrf) and its solve (dgbtrs) with the GIL released.
+"""LAPACK routines called with the GIL released: the banded LU (dgbtrf), its solve
+(dgbtrs) and the triangular solve (dtrtrs).
 
-scipy's f2py wrappers of these two routines hold the GIL while LAPACK runs (unlike its
-dgetrf and dgetrs), so the intervals of a factorisation, which run on threads
-(``partitioned.threads``), would take turns on them: two threads did 200 solves of a
-336-row block of half-bandwidth 15 with 104 right-hand sides in 0.51 s, one in 0.20 s.
-The same LAPACK routines, reached through the C function pointers that
+scipy's f2py wrappers of these routines hold the GIL while LAPACK runs (unlike its
+dgetrf and dgetrs), so work on two threads would take turns on them:
+- the intervals of a factorisation, which run on threads (``pool.threads``): two
+  threads did 200 banded solves of a 336-row block of half-bandwidth 15 with 104
+  right-hand sides in 0.51 s, one in 0.20 s; through ctypes, 0.29 s on two threads;
+- the cyclic elimination (``newton.CyclicLU``) beside the Floquet multipliers: two
+  eliminations of a 12-interval, 200-state orbit on two threads took 0.038 s against
+  0.018 s for one (its triangular solves held the GIL).
+The same LAPACK routines are reached through the C function pointers that
 ``scipy.linalg.cython_lapack`` exports and called with ctypes (which releases the GIL
-during the call), took 0.29 s on two threads. The results are bitwise those of the f2py
-wrappers. Where the exported signature is not the expected one (another scipy), the f2py
-wrappers are used.
+during the call). The results are bitwise those of the f2py wrappers. Where an exported
+signature is not the expected one (another scipy), the f2py wrappers are used.
 
-``factor(ab, kl, ku) -> (lu, piv, info)`` and ``solve(lu, piv, kl, ku, b) -> x``:
-ab (2 kl + ku + 1, n), LAPACK's band storage (rows 0..kl-1 room for the fill); b (n, k).
-``piv`` is only for ``solve`` (its base is the backend's own).
+``band_factor(ab, kl, ku) -> (lu, piv, info)`` and ``band_solve(lu, piv, kl, ku, b) ->
+x``: ab (2 kl + ku + 1, n), LAPACK's band storage (rows 0..kl-1 room for the fill);
+b (n, k). ``piv`` is only for ``band_solve`` (its base is the backend's own).
+``triangular_solve(a, b, lower, unitdiag) -> (x, info)``: a (n, n) (only its triangle
+is read), b (n, k).
 """
 from __future__ import annotations
 
@@ -31,6 +37,10 @@ _SIGNATURES = {
                "int *, int *)",
                (ctypes.c_char_p, _INT, _INT, _INT, _INT, _PTR, _INT, _PTR, _PTR, _INT,
                 _INT)),
+    "dtrtrs": ("void (char *, char *, char *, int *, int *, {d} *, int *, {d} *, int *, "
+               "int *)",
+               (ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, _INT, _INT, _PTR, _INT,
+                _PTR, _INT, _INT)),
 }
 
 
@@ -56,6 +66,7 @@ def _c_routine(name):
 
 
 _GBTRF, _GBTRS = _c_routine("dgbtrf"), _c_routine("dgbtrs")
+_TRTRS = _c_routine("dtrtrs")
 RELEASES_GIL = _GBTRF is not None and _GBTRS is not None
 
 
@@ -63,7 +74,7 @@ def _int(v):
     return ctypes.byref(ctypes.c_int(int(v)))
 
 
-def factor(ab, kl: int, ku: int):
+def band_factor(ab, kl: int, ku: int):
     """(lu (2 kl + ku + 1, n) Fortran order, piv (n,), info) of the band matrix ab
     (overwritten when it is a Fortran-ordered float array)."""
     if not RELEASES_GIL:
@@ -77,8 +88,8 @@ def factor(ab, kl: int, ku: int):
     return lu, piv, info.value
 
 
-def solve(lu, piv, kl: int, ku: int, b):
-    """x (n, k) with A x = b, from ``factor``'s lu and piv."""
+def band_solve(lu, piv, kl: int, ku: int, b):
+    """x (n, k) with A x = b, from ``band_factor``'s lu and piv."""
     if not RELEASES_GIL:
         x, info = lapack.dgbtrs(lu, kl, ku, b, piv)
         return x
@@ -88,3 +99,17 @@ def solve(lu, piv, kl: int, ku: int, b):
            _int(lu.shape[0]), piv.ctypes.data, x.ctypes.data, _int(x.shape[0]),
            ctypes.byref(info))
     return x
+
+
+def triangular_solve(a, b, lower: bool = False, unitdiag: bool = False):
+    """(x (n, k), info): x with T x = b, T the lower or upper triangle of a (n, n), with
+    a unit diagonal if ``unitdiag``; b (n, k) is not changed."""
+    if _TRTRS is None or a.dtype != np.float64 or not a.flags.f_contiguous:
+        return lapack.dtrtrs(a, b, lower=int(lower), unitdiag=int(unitdiag))
+    x = np.array(b, dtype=float, order="F")
+    info = ctypes.c_int(0)
+    n = a.shape[0]
+    _TRTRS(b"L" if lower else b"U", b"N", b"U" if unitdiag else b"N", _int(n),
+           _int(x.shape[1]), a.ctypes.data, _int(max(n, 1)), x.ctypes.data,
+           _int(max(n, 1)), ctypes.byref(info))
+    return x, info.value

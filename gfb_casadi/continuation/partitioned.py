@@ -32,7 +32,7 @@ A component whose states couple only to a few neighbours (a gas film's cells aro
 bearing: 4 nonzeros per row of its 84 x 84 block) is banded once its states are in
 reverse Cuthill-McKee order and each state's m points are kept together: the film's
 336 x 336 block then has half-bandwidth 15. Such blocks are factored by LAPACK's banded
-LU (``band_lapack``, the GIL released) where the flop count, with the banded solves
+LU (``nogil_lapack``, the GIL released) where the flop count, with the banded solves
 weighted by ``BAND_SOLVE_WEIGHT``, is below the dense one. On the 200-state model this
 makes the two whole films the components and the 32 rotor states the border (before:
 a border of 53 with one film cut), and the intervals of a factorisation 0.086 -> 0.059 s
@@ -44,8 +44,6 @@ ill-conditioned (a pivot below ``RCOND_MIN`` times its largest entry) raises
 """
 from __future__ import annotations
 
-import concurrent.futures as cf
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,7 +52,8 @@ import scipy.sparse as sp
 from scipy.linalg import lapack
 from scipy.sparse.csgraph import connected_components, reverse_cuthill_mckee
 
-from . import band_lapack
+from . import nogil_lapack
+from .pool import map_intervals
 
 MIN_COMPONENT = 8          # states; smaller components join the border
 RCOND_MIN = 1e-12          # smallest pivot / largest entry; below: PartitionBreakdown
@@ -214,35 +213,6 @@ def _blocks(A, Dh, W, rows, cols, points):
     return out.reshape(m * len(rows), len(points) * len(cols))
 
 
-def threads() -> int:
-    """Threads for the intervals of a factorisation: ``GFB_CASADI_THREADS`` if set, else
-    up to 2 of the machine's cores (LAPACK releases the GIL: 1.6x on 2 cores for the
-    interval blocks). Set it to 1 where processes already share the cores (the sweep
-    workers do)."""
-    value = os.environ.get("GFB_CASADI_THREADS", "")
-    if value.strip().isdigit() and int(value) >= 1:
-        return int(value)
-    return max(1, min(2, os.cpu_count() or 1))
-
-
-_POOL = {}
-
-
-def _map_intervals(func, N) -> None:
-    """func(i) for i = 0..N-1, on ``threads()`` threads (a pool kept for the process);
-    each call writes only its interval's slots, so the result does not depend on the
-    order in which the threads run. Exceptions are raised here."""
-    k = min(threads(), N)
-    if k <= 1:
-        for i in range(N):
-            func(i)
-        return
-    if k not in _POOL:
-        _POOL[k] = cf.ThreadPoolExecutor(max_workers=k, thread_name_prefix="gfb-lu")
-    for f in [_POOL[k].submit(func, i) for i in range(N)]:
-        f.result()
-
-
 def _getrf(a, what):
     lu, piv, info = lapack.dgetrf(a)
     if info != 0:
@@ -297,14 +267,14 @@ class _BandLayout:
         ab = np.zeros(self.shape[0] * self.shape[1])
         ab[self.at] = vals
         ab = ab.reshape(self.shape, order="F")
-        lu, piv, info = band_lapack.factor(ab, self.kl, self.kl)
+        lu, piv, info = nogil_lapack.band_factor(ab, self.kl, self.kl)
         if info != 0:
             raise PartitionBreakdown(f"singular {what}")
         return lu, piv, lu[2 * self.kl], float(np.max(np.abs(vals)))
 
     def solve(self, lu, piv, R):
         """M^-1 R for point-major R (m p, k)."""
-        return band_lapack.solve(lu, piv, self.kl, self.kl, R[self.order])[self.back]
+        return nogil_lapack.band_solve(lu, piv, self.kl, self.kl, R[self.order])[self.back]
 
 
 def _block_solve(band, lu, piv, R):
@@ -324,10 +294,12 @@ class PartitionedCondensedLU:
     points of each interval; matvec: x -> dR/dY x.
     Attributes: gammas (N, n, n), ``y_{i+1} = Gamma_i y_i``; interior (N, (m-1) n, n),
     the values at basis points 1..m-1 per unit start value (row (j - 1) n + b: point j,
-    state b); reduced (CyclicLU).
+    state b); reduced (CyclicLU). on_gammas: callable(gammas), called once the transfer
+    matrices are made, before the cyclic elimination (which only reads them).
     """
 
-    def __init__(self, A, period, L, D, h, idx, part: StatePartition, matvec):
+    def __init__(self, A, period, L, D, h, idx, part: StatePartition, matvec,
+                 on_gammas=None):
         from .newton import CyclicLU
         N, m, n, _ = A.shape
         self.N, self.m, self.n, self.part, self._matvec = N, m, n, part, matvec
@@ -358,10 +330,12 @@ class PartitionedCondensedLU:
             c["rows"] = (flat + c["s"][None, :]).ravel()
         self.interior = np.empty((N, (m - 1) * n, n))
         self._W, self._Dh = W, Dh
-        _map_intervals(lambda i: self._factor_interval(i, A[i], comps, gammas), N)
+        map_intervals(lambda i: self._factor_interval(i, A[i], comps, gammas), N)
         self._comps = [{"rows": c["rows"], "MBc": c["MBc"], "bcols": c["bcols"],
                         "brows": c["brows"], "band": c["band"]} for c in comps]
         self.gammas = gammas
+        if on_gammas is not None:
+            on_gammas(gammas)
         self.reduced = CyclicLU(gammas)
 
     def _factor_interval(self, i, Ai, comps, gammas):

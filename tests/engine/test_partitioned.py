@@ -174,24 +174,24 @@ def test_ring_components_are_factored_banded_and_solve_as_the_dense_system(monke
                                floquet.multipliers(dense.gammas).values, atol=1e-11)
 
 
-def test_band_lapack_equals_scipys_wrappers_bitwise():
-    """``band_lapack`` (cython_lapack's dgbtrf/dgbtrs through ctypes, the GIL released)
+def test_nogil_band_lapack_equals_scipys_wrappers_bitwise():
+    """``nogil_lapack`` (cython_lapack's dgbtrf/dgbtrs through ctypes, the GIL released)
     gives bitwise the LU and the solution of scipy's f2py wrappers of the same routines,
     on a random band matrix that needs pivoting (a small diagonal)."""
     from scipy.linalg import lapack
-    from gfb_casadi.continuation import band_lapack
+    from gfb_casadi.continuation import nogil_lapack
     rng = np.random.default_rng(3)
     n, kl, ku = 50, 4, 3
     ab = np.zeros((2 * kl + ku + 1, n))
     ab[kl:] = rng.standard_normal((kl + ku + 1, n))
     ab[kl + ku] *= 1e-3                               # the diagonal: pivoting needed
     b = rng.standard_normal((n, 5))
-    lu, piv, info = band_lapack.factor(ab.copy(order="F"), kl, ku)
+    lu, piv, info = nogil_lapack.band_factor(ab.copy(order="F"), kl, ku)
     lu_ref, piv_ref, info_ref = lapack.dgbtrf(ab, kl, ku)
     assert info == info_ref == 0
     assert np.array_equal(lu, lu_ref)
     assert np.any(piv_ref != np.arange(n))            # rows were interchanged
-    x = band_lapack.solve(lu, piv, kl, ku, b)
+    x = nogil_lapack.band_solve(lu, piv, kl, ku, b)
     assert np.array_equal(x, lapack.dgbtrs(lu_ref, kl, ku, b, piv_ref)[0])
     # the solution solves the dense matrix
     A = np.zeros((n, n))
@@ -199,3 +199,27 @@ def test_band_lapack_equals_scipys_wrappers_bitwise():
         for i in range(max(0, j - ku), min(n, j + kl + 1)):
             A[i, j] = ab[kl + ku + i - j, j]
     assert np.max(np.abs(A @ x - b)) < 1e-9 * np.max(np.abs(b))
+
+
+def test_nogil_triangular_solve_equals_scipys_wrapper_bitwise():
+    """``nogil_lapack.triangular_solve`` (cython_lapack's dtrtrs through ctypes) gives
+    bitwise scipy's f2py dtrtrs for the four triangles used (unit lower, upper; both
+    diagonals), reads only the triangle, leaves b unchanged, and solves T x = b."""
+    from scipy.linalg import lapack
+    from gfb_casadi.continuation import nogil_lapack
+    rng = np.random.default_rng(5)
+    n = 40
+    a = np.asfortranarray(rng.standard_normal((n, n)) + 8.0 * np.eye(n))
+    b = np.asfortranarray(rng.standard_normal((n, 7)))
+    b0 = b.copy()
+    for lower in (True, False):
+        for unit in (True, False):
+            x, info = nogil_lapack.triangular_solve(a, b, lower=lower, unitdiag=unit)
+            ref, info_ref = lapack.dtrtrs(a, b, lower=int(lower), unitdiag=int(unit))
+            assert info == info_ref == 0
+            assert np.array_equal(x, ref)
+            T = np.tril(a) if lower else np.triu(a)
+            if unit:
+                T[np.diag_indices(n)] = 1.0
+            assert np.max(np.abs(T @ x - b)) < 1e-12 * np.max(np.abs(b)) * n
+    assert np.array_equal(b, b0)
