@@ -79,6 +79,13 @@ class PeriodicGuess:
 # step test alone passed a point whose residual was not small against its terms.
 RELATIVE_RESIDUAL = 1e-8
 
+# A chord pass that fails after a first correction above this fraction of the unknowns'
+# size (max-norms) is not refactored: its start is outside the reach of the linear
+# model. On the delta homotopies of thesis_stability_nonlinear's map (states of size
+# 1.6-2.5) every failed attempt whose first correction was above 0.26 (up to 1e3) failed
+# again after two refactorisations, while refactorisations rescued attempts up to 0.18.
+FAR_PREDICTOR = 0.15
+
 # choices made from df/dy's pattern alone (the linear solver, the state partition), per
 # (what, sizes, pattern): the same for every problem object of that pattern
 _PATTERN_CACHE: dict = {}
@@ -291,9 +298,17 @@ class PeriodicBVP:
         (Shamanskii's variant of Newton: the corrections made so far are kept, not
         thrown away for Newton from z0). ``iterations`` of the result: those of the last
         chord pass plus one per new factorisation (the effort the step control reads,
-        as Newton's count would be)."""
+        as Newton's count would be); ``refactored``: the last factorisation made (at an
+        iterate near the result; None without one). No refactorisation when the chord's first
+        correction is above ``FAR_PREDICTOR`` of the unknowns' size: the start lies
+        outside the linear model's reach, and a refactorisation there did not rescue
+        one such step of the map's first orbits (``FAR_PREDICTOR``)."""
         res = self.solve_chord(F, z0, tol=tol, max_iter=max_iter)
-        r0 = None
+        if not res.success and res.first_step > FAR_PREDICTOR:
+            res.message += (f" (first correction {res.first_step:.2g} of the unknowns' "
+                            f"size: too far to refactor)")
+            refactor = 0
+        r0 = made = None
         for k in range(refactor):
             if res.success or res.status == 2:
                 break
@@ -301,12 +316,12 @@ class PeriodicBVP:
                 r0 = float(np.max(np.abs(self.residual(z0))))
             start = res.z if res.residual_norm < r0 else z0
             try:
-                F = self.factor(start)
+                F = made = self.factor(start)
             except LINALG_ERRORS:
                 break
             res = self.solve_chord(F, start, tol=tol, max_iter=max_iter)
             res.iterations += k + 1
-        res.solver = None
+        res.solver, res.refactored = None, made
         return res
 
     def tangent(self, solver, t_prev=None) -> np.ndarray:

@@ -78,8 +78,10 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
         bvp.p[j] = value + trial if trial != target - value else target
         bvp.set_phase_reference(z)
         r = bvp.solve_refactoring(F, z + trial * dz, tol=tol, max_iter=chord_iter)
-        Fn = None
-        if r.success:
+        # the next step's derivative and chord matrix: a refactorisation made on the
+        # way (at an iterate near r.z) serves as well as a new one at r.z
+        Fn = r.refactored if r.success else None
+        if r.success and Fn is None:
             try:
                 Fn = bvp.factor(r.z)
             except LINALG_ERRORS:
@@ -98,6 +100,11 @@ def continue_to(problem, orbit, param, target: float, tol: float = 1e-9,
         value = float(bvp.p[j])
         steps += 1
         step = 2 * trial if r.iterations <= 8 else trial
+    try:                        # the orbit's multipliers need the Jacobian at z itself
+        F = F if np.array_equal(F.z, z) else bvp.factor(z, multipliers=True)
+    except LINALG_ERRORS as exc:
+        return bvp.orbit(z, NewtonResult(False, 3, f"singular Jacobian: {exc}", z, 0,
+                                         np.inf))
     if value != target and partial and steps:  # however it stopped: from the last orbit
         return bvp.orbit(z, reached, F)
     if value != target and res.success:

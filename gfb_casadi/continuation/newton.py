@@ -340,6 +340,8 @@ class NewtonResult:
     iterations: int
     residual_norm: float
     solver: BorderedSolver | None = field(default=None, repr=False)
+    first_step: float = float("nan")    # chord: |first correction| / |z|, main unknowns
+    refactored: object = field(default=None, repr=False)   # see solve_refactoring
 
 
 def _converged(dz, z, n_main, tol):
@@ -414,12 +416,14 @@ def chord(solver: BorderedSolver, residual, z0, n_main: int, tol: float = 1e-9,
         dx, de = solver.solve(-H[:n_main], -H[n_main:])
         f = np.concatenate([dx, de])
         step = float(np.max(np.abs(f)))
+        if it == 1:
+            first = _amax(dx) / (_amax(z[:n_main]) + 1e-12)
         if not np.isfinite(step) or (it > 1 and step > 0.5 * prev):
             return NewtonResult(False, 4, "chord iteration not contracting", z, it,
-                                res_norm, solver)
+                                res_norm, solver, first)
         prev = step
         if _converged(f, z + f, n_main, tol):
-            return NewtonResult(True, 0, "converged", z + f, it, res_norm, solver)
+            return NewtonResult(True, 0, "converged", z + f, it, res_norm, solver, first)
         if f_old is not None:
             dZ.append(z - z_old)
             dF.append(f - f_old)
@@ -432,4 +436,4 @@ def chord(solver: BorderedSolver, residual, z0, n_main: int, tol: float = 1e-9,
         else:
             z = z + f
     return NewtonResult(False, 1, f"no convergence in {max_iter} chord iterations", z,
-                        max_iter, res_norm, solver)
+                        max_iter, res_norm, solver, first)

@@ -79,3 +79,67 @@ def test_arclength_homotopy_stops_where_its_path_turns_back_past_the_floor():
     assert 0.13 < reached < 0.3
     with pytest.raises(ValueError, match="floor"):
         continue_to_arclength(prob, lower, "F", 1.0, ds=0.1, floor=0.6)
+
+
+def _counting_factor(monkeypatch):
+    """Count PeriodicBVP.factor calls (list of the points factored)."""
+    from gfb_casadi.continuation import bvp as bvp_module
+    calls = []
+    original = bvp_module.PeriodicBVP.factor
+
+    def factor(self, z, **kw):
+        calls.append(np.array(z))
+        return original(self, z, **kw)
+    monkeypatch.setattr(bvp_module.PeriodicBVP, "factor", factor)
+    return calls
+
+
+def test_far_start_is_not_refactored_a_near_stalled_one_is(monkeypatch):
+    """``solve_refactoring``: a chord pass from a start whose first correction is above
+    ``FAR_PREDICTOR`` of the unknowns' size fails without refactorisations (and says
+    so); from a near start whose chord stalls (the factorisation from the linear orbit
+    at F = 0, the target at F = 0.8 on the lower branch, amplitude ~0.8) the Jacobian
+    is factored again and the orbit found, the same as Newton's."""
+    from gfb_casadi.continuation import bvp as bvp_module
+    prob = duffing()
+    start = solve_periodic(prob, np.zeros((10, 2)), {"F": 0.0}, ntst=16, ncol=4)
+    target = continue_to(prob, start, "F", 0.8)
+    assert target.success
+    b = bvp_module.PeriodicBVP(prob, prob.param_vector({"F": 0.8}), 16, 4, "gauss",
+                               target.mesh)
+    z_star = b.pack(target.state[:-1], None)
+    b.set_phase_reference(z_star)
+    F0 = b.factor(b.pack(start.state[:-1], None))         # the linear (F = 0) Jacobian
+    calls = _counting_factor(monkeypatch)
+    far = b.solve_refactoring(F0, 3.0 * z_star, refactor=2)
+    assert not far.success and far.first_step > bvp_module.FAR_PREDICTOR
+    assert "too far to refactor" in far.message and len(calls) == 0
+    near = b.solve_refactoring(F0, 1.02 * z_star, refactor=2)
+    assert near.first_step < bvp_module.FAR_PREDICTOR
+    assert near.success and len(calls) >= 1 and near.refactored is not None
+    assert np.max(np.abs(near.z - z_star)) < 1e-8 * np.max(np.abs(z_star))
+
+
+def test_natural_homotopy_reuses_refactorisations_but_not_for_its_orbit(monkeypatch):
+    """``continue_to`` takes a refactorisation made on a step's way as the next step's
+    chord matrix, but the orbit it returns has its multipliers from the Jacobian at the
+    orbit itself: the same as those of a new factorisation there, and (forced Duffing,
+    no trivial multiplier) their product equals exp(-c T) by Liouville's formula. With
+    3 chord iterations per pass the last step is rescued by a refactorisation (whose
+    multipliers, at an iterate, were 2e-9 off)."""
+    from gfb_casadi.continuation import bvp as bvp_module
+    prob = duffing()
+    start = solve_periodic(prob, np.zeros((10, 2)), {"F": 0.0}, ntst=16, ncol=4)
+    calls = _counting_factor(monkeypatch)
+    orbit = continue_to(prob, start, "F", 0.8, chord_iter=3)
+    assert orbit.success and orbit.params["F"] == 0.8
+    z = orbit.z
+    assert any(np.array_equal(c, z) for c in calls)       # factored at the orbit itself
+    b = bvp_module.PeriodicBVP(prob, prob.param_vector({"F": 0.8}), 16, 4, "gauss",
+                               orbit.mesh)
+    b.set_phase_reference(z)
+    from gfb_casadi.continuation.newton import NewtonResult
+    fresh = b.orbit(z, NewtonResult(True, 0, "converged", z, 0, 0.0), b.factor(z))
+    np.testing.assert_allclose(np.sort_complex(orbit.multipliers),
+                               np.sort_complex(fresh.multipliers), rtol=0, atol=1e-12)
+    assert abs(np.prod(orbit.multipliers) - np.exp(-C * orbit.period)) < 1e-9
