@@ -52,6 +52,7 @@ class _Continuation:
         self.on_point = None            # callable(index, free parameter) per point
         self.auto = not problem.forced
         self.F = None
+        self.floquet = True             # multipliers at every point (else a path only)
         self.chord_iterations = self.newton_iterations = 0
         self.s = float(branch.arclength[-1]) if len(branch) else 0.0
 
@@ -115,8 +116,10 @@ class _Continuation:
             self.newton_iterations += res.iterations
         if not res.success:
             return res, None
+        if not self.floquet and res.refactored is not None:
+            return res, res.refactored      # near res.z: enough for a path's tangent
         try:
-            return res, bvp.factor(res.z, multipliers=True)
+            return res, bvp.factor(res.z, multipliers=self.floquet)
         except LINALG_ERRORS as exc:
             res.success, res.status = False, 3
             res.message = f"singular Jacobian at the corrected point: {exc}"
@@ -201,7 +204,8 @@ class _Continuation:
         while steps < max_steps:                # failed attempts do not count
             res, F = self.correct(self.z, self.t, self.ds, self.F)
             # a converged point also needs its residual small against its terms
-            orbit = self.bvp.orbit(res.z, res, F) if res.success else None
+            orbit = None if not res.success else self.bvp.orbit(res.z, res, F) \
+                if self.floquet else self.bvp.path_orbit(res.z, res, F)
             if orbit is None or not orbit.success:
                 why = res.message if orbit is None else orbit.message
                 self.log(f"  step {self.ds:.3g} failed ({why}); halving")
@@ -264,17 +268,24 @@ def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
                       path=None, ds_min=1e-6, ds_max=None, tol=1e-9, max_iter=8,
                       adapt_every=0, max_period=None, locate=True, progress=None,
                       linear_solver="auto", stop_on_loss=False, on_point=None,
-                      locate_tol=1e-6):
+                      locate_tol=1e-6, floquet=True):
     """Continue the periodic ``orbit`` of ``problem`` in parameter ``free``.
 
     ds: first step (its sign sets the direction of the free parameter); max_steps: the
     most points; bounds: {name: (lo, hi)}; path: HDF5 file path or h5py Group (the
     analysis group) to append every point to; progress: callable(str) for progress
     lines; on_point: callable(index, value of ``free``) after each point is recorded
-    (a progress bar, an estimate of the time left); the other keywords are the fields of :class:`ContinuationSettings` (ds_max
-    default 10 |ds|). Returns a Branch whose ``stop_reason`` says why it ended (also
-    stored in the file).
+    (a progress bar, an estimate of the time left); floquet False: a path only (a
+    homotopy; no file, no special points, no stop on a loss): no multipliers (NaN,
+    ``stable`` False), and a point's factorisation may be one made on the corrector's
+    way, near it, for its tangent and the next chord (the arclength homotopy of the
+    map's first orbits: about one factorisation per point instead of two); the other
+    keywords are the fields of :class:`ContinuationSettings` (ds_max default 10 |ds|).
+    Returns a Branch whose ``stop_reason`` says why it ended (also stored in the file).
     """
+    if not floquet and (path is not None or locate or stop_on_loss):
+        raise ValueError("continue_periodic: floquet=False is for paths only: no path, "
+                         "locate=False, stop_on_loss=False")
     bounds = dict(bounds or {})
     st = ContinuationSettings(free, ds_min=ds_min,
                               ds_max=abs(ds) * 10 if ds_max is None else ds_max, tol=tol,
@@ -308,7 +319,7 @@ def continue_periodic(problem, orbit, free, ds=0.01, max_steps=100, bounds=None,
     branch = empty_branch(free, problem.state_names, problem.param_names, attrs,
                           n_time, n, z.size, problem.param_units)
     cont = _Continuation(problem, bvp, z, t, ds, st, bounds, writer, branch, progress)
-    cont.on_point = on_point
+    cont.on_point, cont.floquet = on_point, floquet
     cont.F, F0 = F0, None           # only cont holds it: its arrays are large
     cont.record(orbit, t, 0.0)
     return _finish(cont, 0 if start_error else max_steps, orbit, start_error)

@@ -12,13 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.interpolate import CubicSpline
 from scipy.sparse.linalg import splu
 
 from . import bifurcation as bif
 from . import floquet
 from .branch import PeriodicOrbit
-from .collocation import Collocation
+from .collocation import Collocation, guess_on_mesh
 from .newton import (LINALG_ERRORS, SPLU_OPTS, BorderedSolver, CondensedLU, NewtonResult,
                      SparseLU, chord, newton)
 from .partitioned import PartitionBreakdown, PartitionedCondensedLU, find_partition
@@ -362,6 +361,22 @@ class PeriodicBVP:
             ntst=self.coll.N, ncol=self.coll.m, scheme=self.coll.scheme,
             mesh=self.coll.mesh.copy(), z=z.copy())
 
+    def path_orbit(self, z, res, F: "Factorization") -> PeriodicOrbit:
+        """A point of a path that needs no stability (a homotopy): the orbit at z without
+        multipliers (NaN, ``stable`` False), ``success`` when res converged and the
+        residual at z is at most ``RELATIVE_RESIDUAL`` of the equations' terms (their
+        size from F, a factorisation at or near z)."""
+        Y, T, p = self.unpack(z)
+        relative = float(np.max(np.abs(self.coll.residual(Y, T, p)), initial=0.0)) / max(
+            F.lin["residual_scale"], np.finfo(float).tiny)
+        orb = self._orbit_without_multipliers(z, res, "a path point: no multipliers")
+        if res.success and relative <= RELATIVE_RESIDUAL:
+            orb.success, orb.status, orb.message = True, 0, res.message
+        elif res.success:
+            orb.message = f"residual {relative:.2g} relative to the equations' terms, " \
+                          f"above {RELATIVE_RESIDUAL:g}"
+        return orb
+
     def orbit(self, z, res, F: "Factorization | None" = None) -> PeriodicOrbit:
         """PeriodicOrbit with multipliers from the factorisation F at z (made if None)."""
         Y, T, p = self.unpack(z)
@@ -399,33 +414,6 @@ class PeriodicBVP:
             trivial_multiplier_error=triv_err, stiffness=stiff, stiffness_warning=risk,
             floquet_method=mult.method, ntst=self.coll.N, ncol=self.coll.m,
             scheme=self.coll.scheme, mesh=self.coll.mesh.copy(), z=z.copy())
-
-
-def guess_on_mesh(coll: Collocation, state, tau=None) -> np.ndarray:
-    """Interpolate a guess (n_time, n) over one period onto the basis points (N m, n).
-
-    tau: (n_time,) in [0, 1]; default uniform, with the endpoint when the first and last
-    rows are equal, without it otherwise. Periodic cubic spline (linear for < 4 points).
-    """
-    state = np.atleast_2d(np.asarray(state, float))
-    if state.shape[1] != coll.n:
-        raise ValueError(f"guess has {state.shape[1]} states, problem {coll.n}")
-    nt = state.shape[0]
-    if tau is None:
-        closed = nt > 1 and np.allclose(state[0], state[-1])
-        tau = np.linspace(0, 1, nt, endpoint=closed)
-    tau = np.asarray(tau, float)
-    if tau[-1] < 1.0:
-        tau = np.append(tau, 1.0)
-        state = np.vstack([state, state[:1]])
-    else:
-        state = state.copy()
-        state[-1] = state[0]
-    if nt == 1:
-        return np.repeat(state[:1], coll.n_points, axis=0)
-    if tau.size < 5:
-        return np.stack([np.interp(coll.tau_basis, tau, s) for s in state.T], axis=1)
-    return CubicSpline(tau, state, bc_type="periodic")(coll.tau_basis)
 
 
 def solve_periodic(problem, guess, params=None, period=None, ntst=40, ncol=4,

@@ -22,6 +22,7 @@ import sys
 import numpy as np
 import scipy.sparse as sp
 from numpy.polynomial import legendre
+from scipy.interpolate import CubicSpline
 
 
 def collocation_points(ncol: int, scheme: str) -> np.ndarray:
@@ -461,3 +462,30 @@ class Linearization(dict):
             self["A"] = A
             return A
         raise KeyError(key)
+
+
+def guess_on_mesh(coll: Collocation, state, tau=None) -> np.ndarray:
+    """Interpolate a guess (n_time, n) over one period onto the basis points (N m, n).
+
+    tau: (n_time,) in [0, 1]; default uniform, with the endpoint when the first and last
+    rows are equal, without it otherwise. Periodic cubic spline (linear for < 4 points).
+    """
+    state = np.atleast_2d(np.asarray(state, float))
+    if state.shape[1] != coll.n:
+        raise ValueError(f"guess has {state.shape[1]} states, problem {coll.n}")
+    nt = state.shape[0]
+    if tau is None:
+        closed = nt > 1 and np.allclose(state[0], state[-1])
+        tau = np.linspace(0, 1, nt, endpoint=closed)
+    tau = np.asarray(tau, float)
+    if tau[-1] < 1.0:
+        tau = np.append(tau, 1.0)
+        state = np.vstack([state, state[:1]])
+    else:
+        state = state.copy()
+        state[-1] = state[0]
+    if nt == 1:
+        return np.repeat(state[:1], coll.n_points, axis=0)
+    if tau.size < 5:
+        return np.stack([np.interp(coll.tau_basis, tau, s) for s in state.T], axis=1)
+    return CubicSpline(tau, state, bc_type="periodic")(coll.tau_basis)

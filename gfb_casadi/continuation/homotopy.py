@@ -150,7 +150,8 @@ def continue_to_arclength(problem, orbit, param, target: float, ds: float,
     lo, hi = sorted((back, target))
     branch = continue_periodic(problem, orbit, free=param, ds=np.copysign(abs(ds), total),
                                ds_max=4 * abs(ds), max_steps=max_steps,
-                               bounds={param: (lo, hi)}, locate=False, tol=tol)
+                               bounds={param: (lo, hi)}, locate=False, tol=tol,
+                               floquet=False)
     p = branch.parameter
     k = len(p) - 2
     if k < 0 or (p[-1] - target) * np.sign(total) < 0:

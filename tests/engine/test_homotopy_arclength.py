@@ -143,3 +143,33 @@ def test_natural_homotopy_reuses_refactorisations_but_not_for_its_orbit(monkeypa
     np.testing.assert_allclose(np.sort_complex(orbit.multipliers),
                                np.sort_complex(fresh.multipliers), rtol=0, atol=1e-12)
     assert abs(np.prod(orbit.multipliers) - np.exp(-C * orbit.period)) < 1e-9
+
+
+def test_path_only_continuation_lies_on_the_branch_with_fewer_factorisations(monkeypatch):
+    """``continue_periodic(floquet=False)`` (the arclength homotopy's path): the points
+    (after the start) have no multipliers, each is an orbit of its own F (Newton from it at that F moves
+    it by < 1e-8), the path passes the same folds to F = 1 (the upper branch, amplitude
+    above the middle branch's fold) with fewer factorisations than with multipliers,
+    and a path only is refused a file or special points."""
+    from gfb_casadi.continuation import continue_periodic
+    prob = duffing()
+    start = solve_periodic(prob, np.zeros((10, 2)), {"F": 0.0}, ntst=16, ncol=4)
+    counts = {}
+    for floquet in (True, False):
+        calls = _counting_factor(monkeypatch)
+        br = continue_periodic(prob, start, "F", ds=0.1, ds_max=0.4, max_steps=200,
+                               bounds={"F": (-1.0, 1.0)}, locate=False, floquet=floquet)
+        counts[floquet] = len(calls)
+        monkeypatch.undo()
+        assert br.stop_reason == "parameter left its bounds"
+        assert 0.5 * (np.max(br.state[-1][:, 0]) - np.min(br.state[-1][:, 0])) > 1.44
+    assert np.all(np.isnan(br.multipliers[1:])) and not np.any(br.stable[1:])
+    assert counts[False] < counts[True], counts
+    for k in range(1, len(br), 7):
+        F = float(br.parameter[k])
+        again = solve_periodic(prob, br.state[k][:-1], {"F": F}, ntst=16, ncol=4,
+                               tau=br.tau[k][:-1])
+        assert again.success and np.max(np.abs(again.state - br.state[k])) < 1e-8
+    for bad in ({"locate": True}, {"stop_on_loss": True, "locate": False}):
+        with pytest.raises(ValueError, match="paths only"):
+            continue_periodic(prob, start, "F", ds=0.1, floquet=False, **bad)
