@@ -217,3 +217,44 @@ def test_sorting_is_deterministic_for_a_conjugate_pair():
     b = np.array([0.1, 0.3 + 0.4j, -0.5, 0.3 - 0.4j])
     np.testing.assert_array_equal(floquet._sort(a), floquet._sort(b))
     assert floquet._sort(a)[0].imag > 0
+
+
+def test_suffix_norm_estimates_bracket_the_exact_norms():
+    """``suffix_norm_estimates`` (one power step on probe blocks) against the 2-norms of
+    the suffix products formed explicitly: below 1.1 ||S_k|| (a lower estimate, x 1.1)
+    and, for products whose norms come from a few growing or decaying directions (as a
+    damped system's do), above 0.5 ||S_k||; ||S_{N-1}|| = 1; the same on every call."""
+    rng = np.random.default_rng(11)
+    N, n = 12, 60
+    D = np.diag(np.exp(-np.arange(n) / 4.0))
+    gam = np.array([D @ rng.standard_normal((n, n)) / np.sqrt(n) @ D.T * 3.0
+                    for _ in range(N)])
+    suffix = [np.eye(n)]
+    for G in gam[:0:-1]:
+        suffix.append(suffix[-1] @ G)
+    exact = np.array([np.linalg.norm(S, 2) for S in suffix[::-1]])
+    est = floquet.suffix_norm_estimates(gam)
+    assert np.all(est <= 1.1 * exact * (1 + 1e-12)) and np.all(est >= 0.5 * exact)
+    assert est[-1] == pytest.approx(1.1)
+    assert np.array_equal(est, floquet.suffix_norm_estimates(gam))
+
+
+def test_multipliers_started_with_the_factorisation_equal_those_made_after(monkeypatch):
+    """``PeriodicBVP.factor(multipliers=True)`` computes the multipliers beside the
+    cyclic elimination (on a pool thread with two threads, at once with one); they are
+    bitwise those of ``floquet.multipliers`` on the same transfer matrices afterwards."""
+    from gfb_casadi.continuation.bvp import PeriodicBVP
+    prob = hopf_normal_form([0.5, 2.0], mixed=True, name="bg_mult", symbolic="SX")
+    guess, _ = hopf_orbit(prob, 0.3, 1.0)
+    orbit = solve_periodic(prob, guess, {"mu": 0.3, "omega": 1.0}, period=2 * np.pi,
+                           ntst=20, ncol=4)
+    assert orbit.success
+    for k in ("1", "2"):
+        monkeypatch.setenv("GFB_CASADI_THREADS", k)
+        bvp = PeriodicBVP(prob, [0.3, 1.0], 20, 4, mesh=orbit.mesh)
+        bvp.set_phase_reference(orbit.z)
+        F = bvp.factor(orbit.z, multipliers=True)
+        assert F.floquet is not None
+        early = F.multipliers(bvp.coll, 0.0)
+        late = floquet.multipliers(F.gammas(bvp.coll))
+        assert np.array_equal(early.values, late.values) and early.method == late.method
