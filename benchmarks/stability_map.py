@@ -105,6 +105,16 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   CPU, the same thresholds within 3e-9 rad/s. One whole run after it (its steps at a
   slow moment of the machine): RESULT step_plain_s=0.243 step_bifurcation_s=0.853
   first_orbit_s=2.70 map_s=409.9 codegen_full_s=10.0.
+  Sixth pass (docs/numerics.md; commit bf91a2e and this one back to back): the
+  bifurcation step timed without the plain step before it (the start's record calls
+  on_point too), the multipliers beside the cyclic elimination (GIL released), the
+  first orbits' homotopies with 1176 instead of 1927 factorisations: the map's 40
+  nonlinear jobs 458 -> 369 s of CPU (side by side), the same thresholds within 2.6e-9
+  rad/s; the steps (six alternating runs) plain median 0.158 s either way, the
+  bifurcation step median 0.514 -> 0.489 s; the map (new then old) 324.8 s / 616 s of
+  CPU against 355.3 s / 686 s. One whole run (a slow moment): RESULT
+  step_plain_s=0.202 step_bifurcation_s=0.439 first_orbit_s=2.15 map_s=358.5
+  codegen_full_s=8.5.
 """
 from __future__ import annotations
 
