@@ -180,7 +180,7 @@ class PeriodicBVP:
             floor = self.floquet_floor
 
             def on_gammas(gammas):
-                pending.append(background(floquet.multipliers, gammas, 1e-8, floor))
+                pending.append(background(floquet.multipliers, gammas, floor=floor))
         fac = self._factor_block(kind, lin, on_gammas)
         fac.norm_inf = self.coll.jacobian_norm_bound(lin)
         cols = []
@@ -298,10 +298,9 @@ class PeriodicBVP:
         thrown away for Newton from z0). ``iterations`` of the result: those of the last
         chord pass plus one per new factorisation (the effort the step control reads,
         as Newton's count would be); ``refactored``: the last factorisation made (at an
-        iterate near the result; None without one). No refactorisation when the chord's first
-        correction is above ``FAR_PREDICTOR`` of the unknowns' size: the start lies
-        outside the linear model's reach, and a refactorisation there did not rescue
-        one such step of the map's first orbits (``FAR_PREDICTOR``)."""
+        iterate near the result; None without one). No refactorisation when the chord's
+        first correction is above ``FAR_PREDICTOR`` of the unknowns' size: the start
+        lies outside the linear model's reach (``FAR_PREDICTOR``)."""
         res = self.solve_chord(F, z0, tol=tol, max_iter=max_iter)
         if not res.success and res.first_step > FAR_PREDICTOR:
             res.message += (f" (first correction {res.first_step:.2g} of the unknowns' "

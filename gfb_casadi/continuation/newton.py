@@ -408,6 +408,7 @@ def chord(solver: BorderedSolver, residual, z0, n_main: int, tol: float = 1e-9,
     solver.refine = 0               # the chord iteration refines by itself
     dZ, dF = [], []                 # differences of iterates and of chord steps
     z_old = f_old = None
+    first = float("nan")            # |first correction| / |z| (the main unknowns)
     for it in range(1, max_iter + 1):
         H = residual(z)
         res_norm = float(np.max(np.abs(H)))

@@ -47,10 +47,10 @@ def map_intervals(func, N) -> None:
 class _Done:
     """The result (or exception) of a call made at once, with a future's ``result()``."""
 
-    def __init__(self, func, args):
+    def __init__(self, func, args, kwargs):
         self._value, self._exc = None, None
         try:
-            self._value = func(*args)
+            self._value = func(*args, **kwargs)
         except Exception as exc:            # re-raised by result(), as a future does
             self._exc = exc
 
@@ -60,10 +60,11 @@ class _Done:
         return self._value
 
 
-def background(func, *args):
-    """func(*args) on a pool thread while the caller goes on (with ``threads()`` >= 2),
-    else at once; returns an object whose ``result()`` gives the value or raises the
-    call's exception. func must only read data that the caller does not change."""
+def background(func, *args, **kwargs):
+    """func(*args, **kwargs) on a pool thread while the caller goes on (with
+    ``threads()`` >= 2), else at once; returns an object whose ``result()`` gives the
+    value or raises the call's exception. func must only read data that the caller does
+    not change."""
     if threads() <= 1:
-        return _Done(func, args)
-    return _pool(threads()).submit(func, *args)
+        return _Done(func, args, kwargs)
+    return _pool(threads()).submit(func, *args, **kwargs)
