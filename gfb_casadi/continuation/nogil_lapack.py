@@ -74,11 +74,21 @@ def _int(v):
     return ctypes.byref(ctypes.c_int(int(v)))
 
 
+def _check(ok: bool, what: str):
+    """The C routines read and write as far as the sizes say: a mismatch is refused
+    here (f2py's wrappers check the same)."""
+    if not ok:
+        raise ValueError(f"nogil_lapack: {what}")
+
+
 def band_factor(ab, kl: int, ku: int):
     """(lu (2 kl + ku + 1, n) Fortran order, piv (n,), info) of the band matrix ab
     (overwritten when it is a Fortran-ordered float array)."""
     if not RELEASES_GIL:
         return lapack.dgbtrf(ab, kl, ku)
+    _check(np.ndim(ab) == 2 and np.shape(ab)[0] == 2 * kl + ku + 1 and kl >= 0 <= ku,
+           f"band storage needs 2 kl + ku + 1 = {2 * kl + ku + 1} rows, got "
+           f"{np.shape(ab)}")
     lu = np.asfortranarray(ab, dtype=float)
     n = lu.shape[1]
     piv = np.zeros(n, np.intc)
@@ -93,6 +103,11 @@ def band_solve(lu, piv, kl: int, ku: int, b):
     if not RELEASES_GIL:
         x, info = lapack.dgbtrs(lu, kl, ku, b, piv)
         return x
+    _check(lu.ndim == 2 and lu.shape[0] == 2 * kl + ku + 1 and lu.flags.f_contiguous
+           and lu.dtype == np.float64 and piv.dtype == np.intc
+           and piv.shape == (lu.shape[1],) and np.ndim(b) == 2
+           and np.shape(b)[0] == lu.shape[1],
+           f"band_solve: lu {lu.shape}, piv {piv.shape}, b {np.shape(b)} do not match")
     x = np.array(b, dtype=float, order="F")
     info = ctypes.c_int(0)
     _GBTRS(b"N", _int(lu.shape[1]), _int(kl), _int(ku), _int(x.shape[1]), lu.ctypes.data,
@@ -106,6 +121,9 @@ def triangular_solve(a, b, lower: bool = False, unitdiag: bool = False):
     a unit diagonal if ``unitdiag``; b (n, k) is not changed."""
     if _TRTRS is None or a.dtype != np.float64 or not a.flags.f_contiguous:
         return lapack.dtrtrs(a, b, lower=int(lower), unitdiag=int(unitdiag))
+    _check(a.ndim == 2 and a.shape[0] == a.shape[1] and np.ndim(b) == 2
+           and np.shape(b)[0] == a.shape[0],
+           f"triangular_solve: a {a.shape} and b {np.shape(b)} do not match")
     x = np.array(b, dtype=float, order="F")
     info = ctypes.c_int(0)
     n = a.shape[0]

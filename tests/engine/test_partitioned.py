@@ -4,6 +4,7 @@ states split into two groups coupled only through two border states (as two gas 
 through a rotor), and the homotopy (continuation/homotopy.py) against a direct solve."""
 import casadi as ca
 import numpy as np
+import pytest
 
 from gfb_casadi.continuation import OdeProblem, continue_to, floquet, solve_periodic
 from gfb_casadi.continuation.bvp import PeriodicBVP
@@ -223,3 +224,14 @@ def test_nogil_triangular_solve_equals_scipys_wrapper_bitwise():
                 T[np.diag_indices(n)] = 1.0
             assert np.max(np.abs(T @ x - b)) < 1e-12 * np.max(np.abs(b)) * n
     assert np.array_equal(b, b0)
+    # the C routines would read past the arrays: mismatched sizes are refused
+    with pytest.raises(ValueError, match="do not match"):
+        nogil_lapack.triangular_solve(a, b[:-1], lower=True)
+    ab = np.zeros((7, n), order="F")
+    ab[4] = 1.0                                         # the identity in band storage
+    lu, piv, info = nogil_lapack.band_factor(ab.copy(order="F"), 2, 2)
+    assert info == 0
+    with pytest.raises(ValueError, match="do not match"):
+        nogil_lapack.band_solve(lu, piv, 2, 2, b[:-1])
+    with pytest.raises(ValueError, match="rows"):
+        nogil_lapack.band_factor(ab, 3, 2)
