@@ -204,6 +204,8 @@ class RunContext:
                 if b.type == "linear":
                     tables.append(build.linear_table(b))
                     continue
+                if self._twin_table(tables, loads, i):
+                    continue
                 self.log(f"bearing {b.name}: coefficient table over {len(key)} speeds, "
                          f"load {loads[i]:.4g} N")
                 tables.append(build.foil_table(b, float(loads[i]), np.asarray(key)))
@@ -224,6 +226,18 @@ class RunContext:
                 for b, (sync, whirl) in zip(self.rotor_bearings,
                                             self.whirl_tables(speeds, whirl_frequencies))]
 
+    def _twin_table(self, tables, loads, i) -> bool:
+        """Append to ``tables`` (those of bearings 0..i-1) bearing i's as an earlier
+        twin's (``build.foil_twin``) and say so; False when it has none."""
+        bearings = self.rotor_bearings
+        j = build.foil_twin(bearings, loads, i)
+        if j is None:
+            return False
+        self.log(f"bearing {bearings[i].name}: the coefficient table of {bearings[j].name} "
+                 f"(the same bearing under the same load)")
+        tables.append(build.renamed(tables[j], bearings[i].name))
+        return True
+
     def whirl_tables(self, speeds, whirl_frequencies) -> list:
         """(synchronous, over-whirl) CoefficientTable pair per rotor bearing, in case
         order (cached); a linear bearing's pair is (its table, None): no frequency
@@ -238,6 +252,8 @@ class RunContext:
             for i, b in enumerate(self.rotor_bearings):
                 if b.type == "linear":
                     tables.append((build.linear_table(b), None))
+                    continue
+                if self._twin_table(tables, loads, i):
                     continue
                 self.log(f"bearing {b.name}: coefficient table over {len(key[1])} speeds "
                          f"x {len(key[2])} whirl frequencies [{key[2][0]:.4g}, "

@@ -6,13 +6,16 @@ and rotor-bearing system here.
 - bearings: :func:`linear_table` (a linear bearing's K, C), :func:`foil_bearing` (the
   linear approach), :func:`transient_bearing` (the nonlinear model), :func:`ring`,
   :func:`foil_table` (a foil bearing's K, C over speed under its load),
-  :func:`foil_whirl_tables` (the same and over whirl frequency too);
+  :func:`foil_whirl_tables` (the same and over whirl frequency too), :func:`foil_twin`
+  (a bearing whose tables are an earlier one's);
 - unbalance: :func:`unbalances` of an analysis (``unbalances`` or an ISO 1940 grade);
 - the nonlinear system: :func:`rotor_bearing_system`.
 
 Only models are imported here; nothing runs an analysis or writes a file.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
@@ -145,6 +148,50 @@ def foil_whirl_tables(spec, load_newton: float, speeds, whirl_frequencies):
                            spec.name)
     except ValueError as err:
         raise ValueError(f"bearing {spec.name}: {err}") from None
+
+
+# relative difference of two static loads (N) taken as the same load: the static
+# reactions of a symmetric rotor differ by about 5e-14 relative (rounding of the solve)
+TWIN_LOAD_RTOL = 1e-12
+
+
+def foil_twin(bearings, loads, i: int) -> int | None:
+    """The index of the first earlier foil bearing of ``bearings`` that is bearing i
+    but for its name and node (every other key of the spec equal) under the same static
+    load (``loads`` (n_bearing,) N, within ``TWIN_LOAD_RTOL``), else None: its K, C
+    tables are bearing i's, so a rotor on two identical bearings tabulates one (each
+    foil table is a static film solution per speed, 4-9 s)."""
+    b = bearings[i]
+    if b.type != "foil":
+        return None
+    for j in range(i):
+        a = bearings[j]
+        if (a.type == "foil" and _same_but_place(a, b)
+                and abs(loads[j] - loads[i]) <= TWIN_LOAD_RTOL * abs(loads[i])):
+            return j
+    return None
+
+
+def _same_but_place(a, b) -> bool:
+    """Two bearing specs equal in every key but ``name`` and ``node``."""
+    da, db = dataclasses.asdict(a), dataclasses.asdict(b)
+    for key in ("name", "node"):
+        da.pop(key, None)
+        db.pop(key, None)
+    try:
+        return bool(da == db)
+    except ValueError:                  # array-valued keys: compared as not equal
+        return False
+
+
+def renamed(tables, name: str):
+    """A twin's tables (a CoefficientTable or a tuple of them and None) under its own
+    name, for its error messages."""
+    if isinstance(tables, tuple):
+        return tuple(renamed(t, name) for t in tables)
+    if tables is None or not tables.name:
+        return tables
+    return dataclasses.replace(tables, name=name)
 
 
 # --------------------------------------------------------------------------- unbalance

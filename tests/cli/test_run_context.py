@@ -239,3 +239,71 @@ def test_campbell_on_real_foil_bearings_matches_direct_assembly(tmp_path):
         np.testing.assert_allclose(f["c/log_decrement"][()], ref.log_decrement, rtol=1e-7)
     # the film damps the rotor: every mode has a positive log decrement
     assert (ref.log_decrement > 0).all()
+
+
+TWIN_ROTOR = """
+name: twins
+rotor:
+  materials: {al: {youngs_modulus: 70.0e9, shear_modulus: 26.0e9, density: 2700}}
+  shaft: [{length: 0.6, outer_diameter: 0.03, elements: 6}]
+  disks: [{node: DISK, mass: 0.7, polar_inertia: 0.0005, diametral_inertia: 0.0003}]
+bearings:
+  - name: gfb1
+    type: foil
+    node: 1
+    geometry: {radius: 0.015, length: 0.03, clearance: 31.06e-6, foil_start_angle: 1.5707963}
+    gas: {ambient_pressure: 1.0e5, viscosity: 1.8e-5}
+    foil: {compliance: 1.0, loss_factor: 0.1}
+    mesh: {n_theta: 16, n_z: 6}
+  - name: gfb2
+    type: foil
+    node: 5
+    geometry: {radius: 0.015, length: 0.03, clearance: 31.06e-6, foil_start_angle: 1.5707963}
+    gas: {ambient_pressure: 1.0e5, viscosity: 1.8e-5}
+    foil: {compliance: COMPLIANCE, loss_factor: 0.1}
+    mesh: {n_theta: 16, n_z: 6}
+analyses:
+  - {name: m, type: modal, speeds: [1000.0, 2000.0], modes: 2}
+"""
+
+
+def _twin_case(disk=3, compliance=1.0):
+    return parse_case(TWIN_ROTOR.replace("DISK", str(disk))
+                      .replace("COMPLIANCE", str(compliance)))
+
+
+def test_identical_bearings_under_one_load_share_their_table(tmp_path):
+    """A symmetric rotor on two identical foil bearings: the second bearing's table is
+    the first's, and equals the table solved for it directly (an independent static film
+    solution at its own load, which differs from the first's by rounding only)."""
+    ctx = run.RunContext(_twin_case(), tmp_path, quiet=True)
+    loads = ctx.static_reactions()
+    assert loads[0] == pytest.approx(loads[1], rel=1e-12)
+    assert build.foil_twin(ctx.rotor_bearings, loads, 1) == 0
+    assert build.foil_twin(ctx.rotor_bearings, loads, 0) is None
+    speeds = np.array([1000.0, 2000.0, 3000.0])
+    first, second = ctx.bearing_tables(speeds)
+    assert second.K is first.K
+    own = build.foil_table(ctx.case.bearing("gfb2"), float(loads[1]), speeds)
+    np.testing.assert_allclose(second.K, own.K, rtol=1e-9)
+    np.testing.assert_allclose(second.C, own.C, rtol=1e-9)
+
+
+def test_bearings_differing_in_a_key_or_load_are_not_twins(tmp_path):
+    """Another compliance, or the disk off the middle (other static loads): each bearing
+    has a table of its own."""
+    for case in (_twin_case(compliance=0.5), _twin_case(disk=2)):
+        ctx = run.RunContext(case, tmp_path, quiet=True)
+        assert build.foil_twin(ctx.rotor_bearings, ctx.static_reactions(), 1) is None
+    calls = []
+
+    def foil_table(spec, load, speeds):
+        calls.append(spec.name)
+        return CoefficientTable.constant(np.eye(2), np.eye(2))
+
+    for case, expected in ((_twin_case(), ["gfb1"]), (_twin_case(disk=2), ["gfb1", "gfb2"])):
+        calls.clear()
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(build, "foil_table", foil_table)
+            run.RunContext(case, tmp_path, quiet=True).bearing_tables([1000.0, 2000.0])
+        assert calls == expected

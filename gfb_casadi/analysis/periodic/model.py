@@ -114,15 +114,22 @@ def bearing_tables(ctx, speeds, log=None, spec=None) -> list[dict]:
                         "table": table.resampled(speeds), "whirl_frequency": nu})
         return out
     loads = ctx.static_reactions()
-    out = []
-    for b, load in zip(ctx.rotor_bearings, loads):
+    out, tables = [], []
+    for i, (b, load) in enumerate(zip(ctx.rotor_bearings, loads)):
+        twin = build.foil_twin(ctx.rotor_bearings, loads, i)
         if b.type == "linear":
             table = build.linear_table(b)
+        elif twin is not None:
+            table = build.renamed(tables[twin], b.name)
+            if log is not None:
+                log(f"bearing {b.name}: the coefficients of {out[twin]['name']} (the same "
+                    f"bearing under the same load)")
         else:
             if log is not None:
                 log(f"bearing {b.name}: coefficients at {len(speeds)} speeds, load "
                     f"{load:.4g} N")
             table = build.foil_table(b, float(load), np.asarray(speeds))
+        tables.append(table)
         out.append({"name": b.name, "node": int(b.node), "table": table.resampled(speeds)})
     return out
 
