@@ -331,14 +331,19 @@ def test_nonlinear_continuation_runs_from_a_case(tmp_path):
                                      "width: 0.03, youngs_modulus: 2.1e11}\n", ""))
 
 
-def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
+@pytest.mark.parametrize("workers", [False, True], ids=["in-process", "shared-workers"])
+def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path, workers):
     """The nonlinear stability map's unexcited threshold (Neimark-Sacker of the forced
     orbit at delta = 0 from the collocation Floquet multipliers, refined by Brent) equals
     the Hopf speed of the static equilibrium, found independently from the eigenvalues
     of the linearised system (max Re = 0 by brentq), and the modes written at the
     threshold are the equilibrium's there; so is the threshold with the rings held at
-    their mean deformation when that deformation is zero."""
+    their mean deformation when that deformation is zero. Both as a sequential run does
+    it and with the run's shared workers (``gfb run --jobs 2``: the branch jobs and the
+    mean-ring thresholds in two worker processes)."""
+    import contextlib
     import h5py
+    from gfb_casadi.analysis.sweep import make_executor
     from scipy.optimize import brentq
     from gfb_casadi.analysis.periodic import model as pm, runner as periodic
     from gfb_casadi.analysis.equilibrium import linearise, solve_equilibrium
@@ -359,8 +364,17 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path):
     campbell_points: 5
 """
     case = parse_case(text)
-    ctx = RunContext(case, tmp_path, quiet=True)
-    with h5py.File(tmp_path / "m.h5", "w") as f:
+
+    class Shared(RunContext):            # the executor a concurrent run's schedule shares
+        executor = None
+
+        def released(self):
+            return contextlib.nullcontext()
+    ctx = (Shared if workers else RunContext)(case, tmp_path, quiet=True)
+    with h5py.File(tmp_path / "m.h5", "w") as f, \
+            (make_executor(jobs=2) if workers else contextlib.nullcontext()) as pool:
+        if workers:
+            ctx.executor = pool
         g = f.create_group("map")
         periodic.run_stability_map(ctx, case.analysis("map"), g)
         base = float(g["unexcited_threshold_speed"][()])

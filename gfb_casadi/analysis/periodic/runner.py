@@ -248,6 +248,7 @@ def run_stability_map(ctx, spec, group) -> bool:
     stop = not spec.store_branches               # only the first loss is needed
     jobs = [_job(data, spec, w, d, stop_on_loss=stop) for d, w in grid]
     labels = ["unexcited"] + [f"delta {d:g}, Omega_ex {w:g} rad/s" for d, w in grid[1:]]
+    mean = _submit_mean_ring(ctx, spec, data, dl) if model == "nonlinear" else None
     records, _ = _run_jobs(ctx, spec, group, grid, jobs, labels,
                            store_branches=spec.store_branches)
     th = np.array([r.threshold for r in records], float)
@@ -280,7 +281,7 @@ def run_stability_map(ctx, spec, group) -> bool:
         write_dataset(group, f"anti_resonance_{key}", [a[key] for a in ar], units, desc,
                       ["delta"])
     if model == "nonlinear":
-        _mean_ring(ctx, spec, data, wex, dl, T, group)
+        _mean_ring(ctx, spec, data, wex, dl, T, group, mean)
     try:
         cmp = campbell_comparison(ctx, spec, data, base, _earlier(ctx, group))
     except (ValueError, RuntimeError, ArithmeticError) as err:   # the map stands alone
@@ -315,10 +316,27 @@ def _map_success(ctx, spec, ok, n_delta, group) -> bool:
     return bool(ok[0]) and bool(np.all(per_delta.any(axis=1)))
 
 
-def _mean_ring(ctx, spec, data, wex, dl, T, group):
+def _submit_mean_ring(ctx, spec, data, dl):
+    """The futures of ``map.mean_ring_threshold`` per delta of ``dl`` on the run's shared
+    executor, submitted ahead of the map's branch jobs (they took 9 s in this process
+    after the sweep, the workers idle); None without a shared executor (a sequential
+    run computes them in :func:`_mean_ring`). A stop cancels them with the branch jobs."""
+    shared = getattr(ctx, "executor", None)
+    if shared is None:
+        return None
+    return [shared.submit(mean_ring_threshold, data, float(d), list(spec.speed_range))
+            for d in dl]
+
+
+def _mean_ring(ctx, spec, data, wex, dl, T, group, futures=None):
     """Nonlinear model: per delta, the threshold with the rings held at their mean
-    deformation (``map.mean_ring_threshold``) and the threshold gain over it."""
-    mean = np.array([mean_ring_threshold(data, d, spec.speed_range) for d in dl])
+    deformation (``map.mean_ring_threshold``; from ``futures`` of
+    :func:`_submit_mean_ring` when given) and the threshold gain over it."""
+    if futures is None:
+        mean = np.array([mean_ring_threshold(data, d, spec.speed_range) for d in dl])
+    else:
+        with ctx.released():                    # the run lock, while they end
+            mean = np.array([f.result() for f in futures], float)
     write_dataset(group, "mean_ring_threshold_speed", mean, "rad/s", "threshold speed "
                   "with the rings held still at their mean deformation (static foil-base "
                   "lobing: the ring's mean effect without the parametric one)", ["delta"])
