@@ -10,6 +10,7 @@ of one or more dimensions carry Fletcher-32 checksums, so that damaged data is r
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from datetime import datetime, timezone
@@ -57,8 +58,11 @@ def checksummed(arr) -> bool:
     return np.ndim(arr) > 0 and np.asarray(arr).dtype.kind in "biufc"
 
 
+@functools.lru_cache(maxsize=16)
 def model_hash(case_text: str) -> str:
-    """SHA-256 of the case's content (the parsed YAML, so comments and layout do not count)."""
+    """SHA-256 of the case's content (the parsed YAML, so comments and layout do not count).
+    Cached: every partial file of a run writes it, and parsing the case took 0.08 s of
+    each 0.2 s publication."""
     import yaml
     try:
         content = json.dumps(yaml.safe_load(case_text), sort_keys=True, default=str)
