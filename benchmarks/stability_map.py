@@ -115,6 +115,14 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   CPU against 355.3 s / 686 s. One whole run (a slow moment): RESULT
   step_plain_s=0.202 step_bifurcation_s=0.439 first_orbit_s=2.15 map_s=358.5
   codegen_full_s=8.5.
+  Seventh pass (docs/numerics.md): the second GFB's foil table is the first's (the
+  same bearing under the same load), the mean-ring thresholds on the shared workers,
+  model_hash cached: the map new, old (9287113), new back to back 366.8 s, 409.1 s /
+  773 s of CPU, 364.4 s / 699 s of CPU at a slow stretch of the machine (the old code
+  took 295.7 s / 558 s at a fast one). One whole run at that slow stretch: RESULT
+  step_plain_s=0.213 step_bifurcation_s=0.733 first_orbit_s=2.83 map_s=366.8
+  codegen_full_s=14.2; the steps over the session: plain 0.133-0.215 s, bifurcation
+  0.394-0.733 s.
 """
 from __future__ import annotations
 

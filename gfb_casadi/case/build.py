@@ -186,12 +186,12 @@ def _same_but_place(a, b) -> bool:
 
 def renamed(tables, name: str):
     """A twin's tables (a CoefficientTable or a tuple of them and None) under its own
-    name, for its error messages."""
+    name, for its error messages (the same values; interpolants of its own)."""
     if isinstance(tables, tuple):
         return tuple(renamed(t, name) for t in tables)
     if tables is None or not tables.name:
         return tables
-    return dataclasses.replace(tables, name=name)
+    return dataclasses.replace(tables, name=name, _funs={})
 
 
 # --------------------------------------------------------------------------- unbalance

@@ -61,8 +61,8 @@ def checksummed(arr) -> bool:
 @functools.lru_cache(maxsize=16)
 def model_hash(case_text: str) -> str:
     """SHA-256 of the case's content (the parsed YAML, so comments and layout do not count).
-    Cached: every partial file of a run writes it, and parsing the case took 0.08 s of
-    each 0.2 s publication."""
+    Cached: every partial file of a run writes it, and parsing the case took 0.05-0.08 s
+    of each 0.2-0.3 s publication."""
     import yaml
     try:
         content = json.dumps(yaml.safe_load(case_text), sort_keys=True, default=str)
