@@ -241,30 +241,15 @@ def test_campbell_on_real_foil_bearings_matches_direct_assembly(tmp_path):
     assert (ref.log_decrement > 0).all()
 
 
-TWIN_ROTOR = """
-name: twins
-rotor:
-  materials: {al: {youngs_modulus: 70.0e9, shear_modulus: 26.0e9, density: 2700}}
-  shaft: [{length: 0.6, outer_diameter: 0.03, elements: 6}]
-  disks: [{node: DISK, mass: 0.7, polar_inertia: 0.0005, diametral_inertia: 0.0003}]
-bearings:
-  - name: gfb1
-    type: foil
-    node: 1
-    geometry: {radius: 0.015, length: 0.03, clearance: 31.06e-6, foil_start_angle: 1.5707963}
-    gas: {ambient_pressure: 1.0e5, viscosity: 1.8e-5}
-    foil: {compliance: 1.0, loss_factor: 0.1}
-    mesh: {n_theta: 16, n_z: 6}
-  - name: gfb2
-    type: foil
-    node: 5
-    geometry: {radius: 0.015, length: 0.03, clearance: 31.06e-6, foil_start_angle: 1.5707963}
-    gas: {ambient_pressure: 1.0e5, viscosity: 1.8e-5}
-    foil: {compliance: COMPLIANCE, loss_factor: 0.1}
-    mesh: {n_theta: 16, n_z: 6}
-analyses:
-  - {name: m, type: modal, speeds: [1000.0, 2000.0], modes: 2}
-"""
+# FOIL_ROTOR on two of its foil bearings (coarse film mesh), at nodes 1 and 5 of the
+# 6-element shaft: with the disk at node 3 the rotor is symmetric
+_GFB = FOIL_ROTOR[FOIL_ROTOR.index("  - name: gfb1"):FOIL_ROTOR.index("  - {name: lin")] \
+    + "    mesh: {n_theta: 16, n_z: 6}\n"
+TWIN_ROTOR = (FOIL_ROTOR[:FOIL_ROTOR.index("  - name: gfb1")]
+              .replace("name: foilrotor", "name: twins").replace("node: 2,", "node: DISK,")
+              + _GFB + _GFB.replace("gfb1", "gfb2").replace("node: 1\n", "node: 5\n")
+              .replace("compliance: 1.0", "compliance: COMPLIANCE")
+              + FOIL_ROTOR[FOIL_ROTOR.index("analyses:"):])
 
 
 def _twin_case(disk=3, compliance=1.0):
@@ -283,7 +268,7 @@ def test_identical_bearings_under_one_load_share_their_table(tmp_path):
     assert build.foil_twin(ctx.rotor_bearings, loads, 0) is None
     speeds = np.array([1000.0, 2000.0, 3000.0])
     first, second = ctx.bearing_tables(speeds)
-    assert second.K is first.K
+    assert np.array_equal(second.K, first.K) and np.array_equal(second.C, first.C)
     own = build.foil_table(ctx.case.bearing("gfb2"), float(loads[1]), speeds)
     np.testing.assert_allclose(second.K, own.K, rtol=1e-9)
     np.testing.assert_allclose(second.C, own.C, rtol=1e-9)

@@ -367,13 +367,14 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path, wor
 
     class Shared(RunContext):            # the executor a concurrent run's schedule shares
         executor = None
-
-        def released(self):
-            return contextlib.nullcontext()
     ctx = (Shared if workers else RunContext)(case, tmp_path, quiet=True)
+    submitted = []
     with h5py.File(tmp_path / "m.h5", "w") as f, \
             (make_executor(jobs=2) if workers else contextlib.nullcontext()) as pool:
         if workers:
+            real = pool.submit
+            pool.submit = lambda fn, *a, **k: submitted.append(fn.__name__) or \
+                real(fn, *a, **k)
             ctx.executor = pool
         g = f.create_group("map")
         periodic.run_stability_map(ctx, case.analysis("map"), g)
@@ -394,6 +395,8 @@ def test_nonlinear_map_unexcited_threshold_is_the_equilibrium_hopf(tmp_path, wor
     # the rings held at their mean deformation with dh/c = 0: the plain bearing again
     # (scan and Brent on the rotor modes' growth, against the map's Neimark-Sacker)
     assert mean_ring[0] == pytest.approx(hopf, rel=1e-6)
+    # with the shared workers the mean-ring thresholds ran there, one job per delta
+    assert submitted.count("mean_ring_threshold") == (2 if workers else 0)
     assert np.isfinite(mean_ring[1]) and mean_ring[1] != mean_ring[0]
     lin = linearise(system, solve_equilibrium(system, hopf))
     np.testing.assert_allclose(freq, lin.damped_frequency[:len(freq)], rtol=1e-5)
