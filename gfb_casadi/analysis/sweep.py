@@ -11,6 +11,9 @@ A stability map is many independent branches (one per excitation frequency, say)
 The same code runs on a laptop and a cluster. A job that raises is reported as a failed
 :class:`JobOutcome` (with its traceback) and the other jobs are kept. Results come back in
 the order of the job list whatever the completion order; only the caller writes files.
+A job may start from another's outcome (``after``, ``chain``: a continuation from the
+solution of a neighbouring job); it is submitted once that job has ended, so its
+argument, and what it computes, do not depend on the executor or the timing.
 
 This module imports nothing heavy at import time, so that worker processes can set
 ``OPENBLAS_NUM_THREADS=1`` and ``OMP_WAIT_POLICY=passive`` before numpy is loaded
@@ -165,7 +168,9 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
               progress=None,
               on_done: Callable[[JobOutcome], None] | None = None,
               verdict: Callable[[Any], str | None] | None = None,
-              wait: Callable[[], ContextManager] | None = None) -> list[JobOutcome]:
+              wait: Callable[[], ContextManager] | None = None,
+              after: Sequence[int | None] | None = None,
+              chain: Callable[[Any, JobOutcome], Any] | None = None) -> list[JobOutcome]:
     """Map ``func`` over ``job_args`` on ``executor`` and gather the outcomes.
 
     func: a picklable (module-level) function of one argument.
@@ -182,19 +187,24 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     wait: a context manager factory entered around each wait for the next job to end
     (``RunContext.released``: the run lock is released there, so that the other
     analyses of a run proceed meanwhile; ``on_done`` and the progress run outside it).
+    after: per job, the index of the job it starts from, or None (no cycles); such a
+    job is submitted only when that one has ended, with the argument
+    ``chain(job_args[k], outcome)`` (called in this process, also when that job
+    failed), so that it computes the same on every executor.
 
     Returns the outcomes in the order of ``job_args``.
     """
     labels = list(labels) if labels is not None else [f"job {k}" for k in range(len(job_args))]
     if len(labels) != len(job_args):
         raise ValueError(f"{len(labels)} labels for {len(job_args)} jobs")
+    after = _check_after(after, len(job_args), chain)
     executor = executor if executor is not None else _SerialExecutor()
     outcomes: list[JobOutcome | None] = [None] * len(job_args)
     n_failed = 0
     if progress is not None and not hasattr(progress, "update"):
         progress = Progress("sweep", len(job_args), "job", emit=progress, bar=False,
                             every=0.0)
-    ended = _completed(executor, func, job_args, labels, wait)
+    ended = _completed(executor, func, list(job_args), labels, wait, after, chain)
     for done, (k, outcome) in enumerate(ended, 1):
         outcomes[k] = outcome
         why = outcome.error if not outcome.success else (
@@ -210,25 +220,72 @@ def run_sweep(func: Callable[[Any], Any], job_args: Sequence[Any],
     return outcomes  # type: ignore[return-value]
 
 
-def _completed(executor, func, job_args, labels,
-               wait=None) -> Iterator[tuple[int, JobOutcome]]:
+def _check_after(after, n: int, chain) -> list:
+    """``after`` as a list of n parents (None: a job that starts at once), each another
+    job's index; ValueError for a bad index, a cycle, or dependencies without ``chain``."""
+    if after is None:
+        return [None] * n
+    after = [None if a is None else int(a) for a in after]
+    if len(after) != n:
+        raise ValueError(f"after has {len(after)} entries for {n} jobs")
+    if any(a is not None for a in after) and chain is None:
+        raise ValueError("after needs chain (the argument of a job from its parent's outcome)")
+    for k, a in enumerate(after):
+        if a is not None and not (0 <= a < n and a != k):
+            raise ValueError(f"after[{k}] = {a} is not another job's index")
+    for k in range(n):
+        seen, a = {k}, after[k]
+        while a is not None:
+            if a in seen:
+                raise ValueError(f"after has a cycle through job {k}")
+            seen.add(a)
+            a = after[a]
+    return after
+
+
+def _completed(executor, func, job_args, labels, wait=None, after=None,
+               chain=None) -> Iterator[tuple[int, JobOutcome]]:
     """(job index, outcome) as each job ends: one at a time in this process for the
-    serial executor, else in completion order (jobs ending together: in job order).
-    All jobs are submitted before the first wait, each wait inside ``wait()``."""
+    serial executor (a job after the one it starts from: by index among those ready),
+    else in completion order (jobs ending together: in job order). Every job whose
+    parent (``after``) is None is submitted before the first wait, each other one as
+    soon as its parent has ended; each wait inside ``wait()``."""
+    n = len(job_args)
+    after = after if after is not None else [None] * n
+    children = {k: [c for c in range(n) if after[c] == k] for k in range(n)}
+
+    def args_of(k, outcomes):
+        return job_args[k] if after[k] is None else chain(job_args[k], outcomes[after[k]])
+
+    outcomes = {}
     if isinstance(executor, _SerialExecutor):
-        for k, a in enumerate(job_args):
-            yield k, _call_job(func, k, labels[k], a)
+        ready = [k for k in range(n) if after[k] is None]
+        while ready:
+            k = ready.pop(0)
+            outcomes[k] = _call_job(func, k, labels[k], args_of(k, outcomes))
+            yield k, outcomes[k]
+            ready = sorted(ready + children[k])
         return
     wait = wait if wait is not None else contextlib.nullcontext
-    futures = {executor.submit(_call_job, func, k, labels[k], a): k
-               for k, a in enumerate(job_args)}
-    pending = set(futures)
+    futures, pending = {}, set()
+
+    def submit(k):
+        future = executor.submit(_call_job, func, k, labels[k], args_of(k, outcomes))
+        futures[future] = k
+        pending.add(future)
+
+    for k in range(n):
+        if after[k] is None:
+            submit(k)
     while pending:
         with wait():
             done, pending = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
         for future in sorted(done, key=futures.get):
             k = futures[future]
             try:
-                yield k, future.result()
+                outcomes[k] = future.result()
             except Exception as exc:  # the worker died (e.g. killed, out of memory)
-                yield k, JobOutcome(k, labels[k], False, error=f"worker lost: {exc}")
+                outcomes[k] = JobOutcome(k, labels[k], False, error=f"worker lost: {exc}")
+            for c in children[k]:
+                submit(c)
+            yield k, outcomes[k]

@@ -128,8 +128,9 @@ def continue_to_arclength(problem, orbit, param, target: float, ds: float,
     ds: first arclength step (the unknowns' weighted norm and the parameter, as in
     ``continue_periodic``; up to 4 ds), its sign set towards the target; the branch may
     turn back at folds down to the start minus the whole way, or to ``floor`` when
-    given (the end of the parameter's meaningful range behind the start: the path
-    stops there). Returns a PeriodicOrbit,
+    given (the end of the parameter's meaningful range behind the start, nearer or
+    farther: the path stops there; an orbit already part of the way along a path from
+    the range's end goes on with the same room behind it). Returns a PeriodicOrbit,
     ``success`` False (never an exception) with the reason when the target is not
     reached in ``max_steps`` points."""
     from .arclength import continue_periodic
@@ -146,7 +147,7 @@ def continue_to_arclength(problem, orbit, param, target: float, ds: float,
         if not np.isfinite(floor) or (start - floor) * np.sign(total) < 0:
             raise ValueError(f"continue_to_arclength: floor {floor!r} must lie behind "
                              f"the start {start!r} (away from the target)")
-        back = floor if (back - floor) * np.sign(total) < 0 else back
+        back = floor
     lo, hi = sorted((back, target))
     branch = continue_periodic(problem, orbit, free=param, ds=np.copysign(abs(ds), total),
                                ds_max=4 * abs(ds), max_steps=max_steps,

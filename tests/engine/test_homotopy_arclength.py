@@ -79,6 +79,21 @@ def test_arclength_homotopy_stops_where_its_path_turns_back_past_the_floor():
     assert 0.13 < reached < 0.3
     with pytest.raises(ValueError, match="floor"):
         continue_to_arclength(prob, lower, "F", 1.0, ds=0.1, floor=0.6)
+    # from F = 0.8 on the same path the default room (down to 0.6) stops it on the
+    # middle branch; a floor farther back than that, 0 (the path's start), gives the
+    # room it had from 0.5 and it arrives on the upper branch
+    later = continue_to(prob, lower, "F", 0.8)
+    assert later.success
+    short = continue_to_arclength(prob, later, "F", 1.0, ds=0.1, max_steps=200)
+    assert not short.success and "bounds" in short.message
+    assert 0.13 < float(short.message.split("reached ")[1].split()[0]) < 0.6
+    room = continue_to_arclength(prob, later, "F", 1.0, ds=0.1, max_steps=200, floor=0.0)
+    assert room.success and room.params["F"] == 1.0
+    amplitude = 0.5 * np.ptp(room.state[:, 0])
+    # the orbit reached from 0.5 (the upper branch, amplitude ~1.7 > the lower fold's
+    # 0.83), not one of the lower branch
+    assert amplitude == pytest.approx(0.5 * np.ptp(free.state[:, 0]), rel=1e-8)
+    assert amplitude > 1.4
 
 
 def _counting_factor(monkeypatch):

@@ -78,3 +78,47 @@ def test_bad_jobs_argument():
     with pytest.raises(ValueError, match="jobs must be >= 1"):
         with make_executor(jobs=0):
             pass
+
+
+def add_to_start(args):
+    """start + step; raises for a negative step (a failed job)."""
+    start, step = args
+    if step < 0:
+        raise ValueError(f"negative step {step}")
+    return start + step
+
+
+def _start_from(args, outcome):
+    """The job's start: its parent's value, 0 after a failed parent."""
+    return (outcome.value if outcome.success else 0.0, args[1])
+
+
+CHAINED = [(0.0, 1.0), (0.0, 10.0), (0.0, 100.0), (0.0, 1000.0), (0.0, -1.0), (0.0, 5.0)]
+AFTER = [None, 0, 1, 0, None, 4]            # 0 -> 1 -> 2, 0 -> 3; 4 (fails) -> 5
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_chained_jobs_start_from_their_parents_outcome(workers):
+    """A job with a parent gets ``chain(args, parent outcome)`` (a failed parent's too),
+    and the sums along each chain are the same on one process and on two workers."""
+    with make_executor(jobs=workers) as ex:
+        seen = []
+        outcomes = run_sweep(add_to_start, CHAINED, executor=ex, after=AFTER,
+                             chain=_start_from, on_done=seen.append)
+    assert [o.value for o in outcomes[:4]] == [1.0, 11.0, 111.0, 1001.0]
+    assert not outcomes[4].success and outcomes[5].value == 5.0
+    order = [o.index for o in seen]
+    assert sorted(order) == list(range(6))
+    for k, parent in enumerate(AFTER):          # each child ended after its parent
+        if parent is not None:
+            assert order.index(parent) < order.index(k)
+
+
+def test_bad_chains_are_refused():
+    jobs = CHAINED[:3]
+    for after, match in (([None, 1, None], "another job"), ([None, 5, None], "another job"),
+                         ([2, 0, 1], "cycle"), ([None, 0], "entries")):
+        with pytest.raises(ValueError, match=match):
+            run_sweep(add_to_start, jobs, after=after, chain=_start_from)
+    with pytest.raises(ValueError, match="needs chain"):
+        run_sweep(add_to_start, jobs, after=[None, 0, 1])

@@ -19,8 +19,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from gfb_casadi import progress
-from gfb_casadi.continuation import (continue_periodic, continue_to, continue_to_arclength,
-                                     solve_periodic)
+from gfb_casadi.continuation import (PeriodicGuess, continue_periodic, continue_to,
+                                     continue_to_arclength, solve_periodic)
 from gfb_casadi.continuation.bifurcation import nontrivial
 
 from . import model as pm
@@ -92,16 +92,25 @@ NATURAL_STEPS, NATURAL_MIN_FRACTION = 12, 1e-3
 ARCLENGTH_DS, ARCLENGTH_STEPS = 0.1, 100
 
 
-def first_orbit(prob, model, guess, params, period, ntst, ncol):
+def first_orbit(prob, model, guess, params, period, ntst, ncol, start=None):
     """The orbit at ``params`` from the static ``guess``. For the nonlinear model with
     the rings moving: the unexcited orbit (the equilibrium, ``delta`` 0) carried to
     ``delta`` by the engine's homotopy (``continuation.continue_to``: the linear
     response as the first predictor, chord corrections; at most ``NATURAL_STEPS``
     steps, none below ``NATURAL_MIN_FRACTION`` of the way), then from the last orbit it
     reached by pseudo-arclength continuation in ``delta``
-    (``continuation.continue_to_arclength``). Without the unexcited orbit: Newton from
-    the static guess at the whole amplitude, then Newton at tenths of it
-    (``_amplitude_ramp``).
+    (``continuation.continue_to_arclength``, the path free to turn back down to delta
+    0). Without the unexcited orbit: Newton from the static guess at the whole
+    amplitude, then Newton at tenths of it (``_amplitude_ramp``).
+
+    start: a ``first_orbit_data`` dict of an orbit on that path at the same speed and
+    excitation frequency and a smaller delta (the first orbit of the map's job at the
+    delta before): the homotopy goes on from it instead of from delta 0, along the
+    same path (the orbits at delta 0.3 and 0.4 of thesis_stability_nonlinear's map
+    equal those from delta 0 within 1e-9 relative, at 58.6 s of CPU instead of 130 s
+    for the 26 jobs). Ignored when it does not fit (another speed, excitation
+    frequency or mesh, a delta not below ``params``'s) or Newton does not converge
+    on it.
 
     On the 39 excited first orbits of thesis_stability_nonlinear's map the natural
     homotopy with a fallback to the ramp at tenths of the amplitude took 2121
@@ -110,8 +119,10 @@ def first_orbit(prob, model, guess, params, period, ntst, ncol):
     started again from delta 0."""
     ringed = params["delta"] > 0 and isinstance(model, pm.NonlinearExcited)
     if ringed:
-        base = solve_periodic(prob, guess, dict(params, delta=0.0), period=period,
-                              ntst=ntst, ncol=ncol)
+        base = _chained_start(prob, start, params, ntst, ncol)
+        if base is None:
+            base = solve_periodic(prob, guess, dict(params, delta=0.0), period=period,
+                                  ntst=ntst, ncol=ncol)
         if base.success:
             orbit = continue_to(prob, base, "delta", params["delta"],
                                 max_steps=NATURAL_STEPS,
@@ -129,6 +140,37 @@ def first_orbit(prob, model, guess, params, period, ntst, ncol):
     if not orbit.success and ringed:
         orbit = _amplitude_ramp(prob, guess, params, period, ntst, ncol)
     return orbit
+
+
+def first_orbit_data(orbit) -> dict:
+    """What a later job needs to start from a converged first orbit: state (n_time, n)
+    in the model's scaled units at tau (n_time,) in [0, 1], period (model time), mesh
+    (ntst + 1,) or None (uniform), ntst, ncol and params ({name: value}: speed,
+    excitation_frequency in rad/s, delta)."""
+    mesh = None if orbit.mesh is None else np.asarray(orbit.mesh, float)
+    return {"state": np.asarray(orbit.state, float), "tau": np.asarray(orbit.tau, float),
+            "period": float(orbit.period), "mesh": mesh,
+            "ntst": int(orbit.ntst), "ncol": int(orbit.ncol),
+            "params": {k: float(v) for k, v in orbit.params.items()}}
+
+
+def _chained_start(prob, start, params, ntst, ncol):
+    """The converged orbit at ``start`` (``first_orbit_data``), or None where there is
+    none, it does not fit ``params`` and the mesh (``first_orbit``) or Newton fails."""
+    if not start:
+        return None
+    p = start["params"]
+    fits = (int(start["ntst"]) == ntst and int(start["ncol"]) == ncol
+            and all(p.get(k) == params[k] for k in ("speed", "excitation_frequency"))
+            and 0.0 < p.get("delta", -1.0) < params["delta"])
+    if not fits:
+        return None
+    guess = PeriodicGuess(np.asarray(start["state"], float), np.asarray(start["tau"], float),
+                          float(start["period"]), dict(params, delta=p["delta"]),
+                          mesh=None if start.get("mesh") is None
+                          else np.asarray(start["mesh"], float))
+    orbit = solve_periodic(prob, guess, ntst=ntst, ncol=ncol)
+    return orbit if orbit.success else None
 
 
 def refine_threshold(prob, model, form, branch, wex, delta, ntst, ncol, xtol=1e-6):
@@ -246,12 +288,14 @@ def branch_job(args: dict) -> dict:
     (``locate_tol``), refine (Brent
     refinement of the threshold, default True), stop_on_loss (end the branch at the
     first loss of stability, default False), progress (prefix of the progress lines
-    of the steps; none without it).
+    of the steps; none without it), start (``first_orbit_data`` of the first orbit of
+    the job at a smaller delta, where the ring homotopy goes on from: ``first_orbit``).
 
     Returns {branch (engine Branch, period in s), outputs, output_max, output_min
     (n_point, n_out) m, threshold (rad/s or nan: refined by ``refine_threshold``),
     threshold_located (the engine's special point), threshold_kind,
-    excitation_frequency, delta, success, message}.
+    excitation_frequency, delta, success, message, first_orbit (``first_orbit_data``
+    of the branch's first orbit, None without one)}.
     """
     form = args.get("form", "forced")
     model, prob = model_and_problem(args["model"], form, args.get("name", "linear_excited"))
@@ -260,10 +304,12 @@ def branch_job(args: dict) -> dict:
     guess, period = pm.initial_guess(model, lo, wex, form)
     params = {"speed": lo, "excitation_frequency": wex, "delta": delta}
     ntst, ncol = mesh_size(args, wex), int(args.get("ncol", 6))
-    orbit = first_orbit(prob, model, guess, params, period, ntst, ncol)
+    orbit = first_orbit(prob, model, guess, params, period, ntst, ncol,
+                        start=args.get("start"))
     nonlinear = args["model"].get("kind") == "nonlinear"
     out = {"excitation_frequency": wex, "delta": delta, "outputs": list(args.get("outputs", [])),
-           "time_scale": model.time_scale, "state_scale": model.state_scale(form == "oscillator")}
+           "time_scale": model.time_scale, "state_scale": model.state_scale(form == "oscillator"),
+           "first_orbit": first_orbit_data(orbit) if orbit.success else None}
     if not orbit.success:
         return dict(out, success=False, message=f"first orbit: {orbit.message}",
                     branch=None, threshold=float("nan"), threshold_kind="none")

@@ -10,6 +10,7 @@ two-parameter boundary :mod:`.boundary`; branches are written by
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -83,11 +84,13 @@ def _with_progress(ctx, name, jobs, labels) -> list:
     return [dict(j, progress=f"[{case}] {name} {label}") for j, label in zip(jobs, labels)]
 
 
-def _sweep(ctx, name, jobs, labels, on_done=None, func=None, verdict=_failed):
+def _sweep(ctx, name, jobs, labels, on_done=None, func=None, verdict=_failed,
+           after=None):
     """Run the jobs (of ``func``, default :func:`branch_job`) through
     :func:`run_sweep` with a progress over them, on the run's shared executor when
     there is one (``ctx.executor``; the run lock released while waiting for the jobs,
-    ``ctx.released``), else on an executor of its own."""
+    ``ctx.released``), else on an executor of its own. after: per job, the job whose
+    first orbit it starts from (``_delta_parents``), or None."""
     func = func if func is not None else branch_job
     progress = ctx.sweep_progress(f"{name} sweep", len(jobs)) \
         if hasattr(ctx, "sweep_progress") else None
@@ -95,13 +98,37 @@ def _sweep(ctx, name, jobs, labels, on_done=None, func=None, verdict=_failed):
     def sweep(ex):
         return run_sweep(func, _with_progress(ctx, name, jobs, labels), labels,
                          executor=ex, progress=progress, on_done=on_done,
-                         verdict=verdict, wait=getattr(ctx, "released", None))
+                         verdict=verdict, wait=getattr(ctx, "released", None),
+                         after=after, chain=_start_from)
     shared = getattr(ctx, "executor", None)
     if shared is not None:
         return sweep(shared)
     with make_executor(jobs=getattr(ctx, "jobs", 1) or 1,
                        scheduler=getattr(ctx, "scheduler", None)) as ex:
         return sweep(ex)
+
+
+def _delta_parents(grid, nonlinear: bool) -> list:
+    """Per grid point (delta, Omega_ex), the index of the grid point whose first orbit
+    its ring homotopy goes on from (``branch.first_orbit``'s start): the same Omega_ex
+    at the next smaller delta > 0, for the nonlinear model; None elsewhere (the linear
+    model's first orbit is one Newton solve)."""
+    parents = [None] * len(grid)
+    if not nonlinear:
+        return parents
+    for i, (d, w) in enumerate(grid):
+        below = [(dj, j) for j, (dj, wj) in enumerate(grid) if wj == w and 0 < dj < d]
+        if below:
+            parents[i] = max(below)[1]
+    return parents
+
+
+def _start_from(args, outcome):
+    """A job's arguments with the first orbit of the job it follows (its outcome) as
+    ``start``; unchanged when that job gave none (it failed, or found no first orbit)."""
+    value = outcome.value if outcome.success else None
+    start = value.get("first_orbit") if isinstance(value, dict) else None
+    return dict(args, start=start) if start is not None else args
 
 
 # ------------------------------------------------------------------ per-job records
@@ -134,11 +161,37 @@ def _save_record(f, d, w, outcome, store_branch) -> _Record:
                       store_branch, bool(v["complete"]))
         if store_branch:
             write_branch(f, v)
+    start = v.get("first_orbit") if outcome.success else None
+    if start is not None:
+        _save_start(f.create_group("first_orbit"), start)
     f.attrs.update({"delta": d, "excitation_frequency": w, "success": rec.success,
                     "threshold": rec.threshold, "threshold_kind": rec.kind,
                     "message": rec.message, "has_branch": rec.has_branch,
                     "complete": rec.complete})
     return rec
+
+
+def _save_start(g, start):
+    """A job's first orbit (``branch.first_orbit_data``) in its record, for the job at
+    the next delta when a run is resumed."""
+    write_dataset(g, "state", start["state"], "1", "first orbit, model's scaled units "
+                  "(time, state)", dims=["time", "state"])
+    write_dataset(g, "tau", start["tau"], "1", "normalised time t / T", dims=["time"])
+    if start["mesh"] is not None:
+        write_dataset(g, "mesh", start["mesh"], "1", "collocation mesh in tau")
+    g.attrs.update({"period": start["period"], "ntst": start["ntst"],
+                    "ncol": start["ncol"], "params": json.dumps(start["params"])})
+
+
+def _load_start(f) -> dict | None:
+    """The first orbit saved by ``_save_start`` in a record (None without one)."""
+    if "first_orbit" not in f:
+        return None
+    g = f["first_orbit"]
+    return {"state": g["state"][()], "tau": g["tau"][()],
+            "mesh": g["mesh"][()] if "mesh" in g else None,
+            "period": float(g.attrs["period"]), "ntst": int(g.attrs["ntst"]),
+            "ncol": int(g.attrs["ncol"]), "params": json.loads(g.attrs["params"])}
 
 
 def _load_record(f) -> _Record:
@@ -194,6 +247,18 @@ def _run_jobs(ctx, spec, group, grid, jobs, labels, store_branches) -> tuple[lis
         if len(todo) < len(grid):
             ctx.log(f"{spec.name}: {len(grid) - len(todo)} of {len(grid)} branches kept "
                     "from the earlier run (--resume)")
+        # each job after the one it starts from: in this sweep, or from its record
+        parents = _delta_parents(grid, spec.model == "nonlinear")
+        where = {i: k for k, i in enumerate(todo)}
+        args, after = [jobs[i] for i in todo], [None] * len(todo)
+        for k, i in enumerate(todo):
+            j = parents[i]
+            if j in where:
+                after[k] = where[j]
+            elif j is not None:
+                with js.open(j) as f:
+                    start = _load_start(f)
+                args[k] = dict(args[k], start=start) if start is not None else args[k]
 
         def record(outcome):
             i = todo[outcome.index]
@@ -206,8 +271,8 @@ def _run_jobs(ctx, spec, group, grid, jobs, labels, store_branches) -> tuple[lis
                 ctx.store.publish_partial(running=(
                     spec.name, lambda g: _write_records(g, records, js, labels), spec.type))
 
-        _sweep(ctx, spec.name, [jobs[i] for i in todo], [labels[i] for i in todo],
-               on_done=record)
+        _sweep(ctx, spec.name, args, [labels[i] for i in todo], on_done=record,
+               after=after)
         return records, _write_records(group, records, js, labels)
 
 
