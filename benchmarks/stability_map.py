@@ -123,6 +123,17 @@ Measured on the project's 2-core machine (OPENBLAS_NUM_THREADS=1):
   step_plain_s=0.213 step_bifurcation_s=0.733 first_orbit_s=2.83 map_s=366.8
   codegen_full_s=14.2; the steps over the session: plain 0.133-0.215 s, bifurcation
   0.394-0.733 s.
+  Eighth pass (docs/numerics.md): the map's jobs chained in delta (each ring homotopy
+  from the first orbit of the job at the delta before): old (f1bd987) and new side by
+  side 775 -> 718 s of CPU (the branch jobs 711.5 -> 652.0 s); alone, at the same
+  machine speed, 369.8 s / 710 s of CPU -> 328.0 s / 625 s. One whole run at a slow
+  stretch: RESULT step_plain_s=0.226 step_bifurcation_s=0.578 first_orbit_s=32.09
+  (the fig433 model compiled cold in it) map_s=362.4 codegen_full_s=13.5; the steps
+  at a fast moment: step_plain_s=0.139 step_bifurcation_s=0.419 first_orbit_s=1.60.
+  With the foil films' CasADi functions evaluated into numpy arrays (models/evaluate.py):
+  the map 276.6 s / 518 s of CPU, and one whole run RESULT step_plain_s=0.122
+  step_bifurcation_s=0.378 first_orbit_s=1.55 map_s=288.1 codegen_full_s=8.1 (every
+  target met).
 """
 from __future__ import annotations
 

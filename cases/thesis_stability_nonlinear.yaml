@@ -7,7 +7,7 @@
 #  - map_nonlinear: the transient GFB models with the rings moving the foil base
 #    (thesis 2.5.6-2.5.8); delta is each ring's dh/c of (2.3.4). Its unexcited threshold
 #    is about 2.3e3 rad/s (linear approach: 10.8e3), see cases/thesis_stability_fig433.yaml.
-# Run:  gfb run cases/thesis_stability_nonlinear.yaml --out out/ --jobs 2  (about 7 min: 410-417 s measured)
+# Run:  gfb run cases/thesis_stability_nonlinear.yaml --out out/ --jobs 2  (about 5 min: 277-288 s measured)
 name: thesis_stability_nonlinear
 rotor:
   materials:

@@ -48,6 +48,8 @@ import casadi as ca
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from gfb_casadi.models.evaluate import NumpyFunction
+
 from .options import (DEFAULT_CLAMP_WIDTH, DEFAULT_COUETTE, DEFAULT_SUBAMBIENT, FOIL_MODELS,
                       SCHEMES, SUBAMBIENT)
 from .reynolds import ReynoldsGrid, smooth_max, smooth_max_slope
@@ -145,6 +147,7 @@ class FoilBearing:
         self.grid = ReynoldsGrid(n_theta, n_z, self.foil_start_angle, "dirichlet")
         self.axial_factor = (self.radius / self.length) ** 2
         self._functions = None
+        self._numeric_functions = None
 
     # --- scales ---------------------------------------------------------------------------
     def bearing_number(self, speed):
@@ -259,15 +262,23 @@ class FoilBearing:
             raise ValueError(f"base displacement must have shape ({nb},), got {base.shape}")
         return base
 
+    @property
+    def _numeric(self) -> dict:
+        """The static residual and Jacobian evaluated into numpy arrays
+        (``models.evaluate``), made once with the functions."""
+        if self._numeric_functions is None:
+            f = self.functions
+            self._numeric_functions = {k: NumpyFunction(f[k]) for k in ("static", "jac")}
+        return self._numeric_functions
+
     def _evaluate(self, u, lam, load, base):
-        f = self.functions
-        args = (u[:-2], u[-2], u[-1], lam, load, self.compliance, base)
-        G, H = f["static"](*args)
-        return np.asarray(G).ravel(), np.asarray(H)
+        f = self._numeric["static"]
+        G, H = f.values(u[:-2], u[-2], u[-1], lam, load, self.compliance, base)
+        return f.vector(0, G), f.dense(1, H)
 
     def _jacobian(self, u, lam, load, base):
-        J = self.functions["jac"](u[:-2], u[-2], u[-1], lam, load, self.compliance, base)
-        return J.sparse().tocsc()
+        f = self._numeric["jac"]
+        return f.csc(0, f.values(u[:-2], u[-2], u[-1], lam, load, self.compliance, base)[0])
 
     def _newton(self, u, lam, load, base, fixed_position, tol, max_iter):
         """Damped Newton; returns (u, success, iterations, residual_norm, message)."""

@@ -54,6 +54,8 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from gfb_casadi.models.evaluate import NumpyFunction
+
 from .options import (DEFAULT_CLAMP_WIDTH, DEFAULT_COUETTE, DEFAULT_SUBAMBIENT, SCHEMES,
                       SUBAMBIENT)
 from .reynolds import ReynoldsGrid, smooth_max, theta_flux
@@ -344,6 +346,11 @@ class TransientGFB:
                            ["state", "journal_xy", "omega_bar", "foil_damping"],
                            ["rate", "drate_ds", "force", "dforce_ds", "drate_dxy", "dforce_dxy"])
 
+    @cached_property
+    def _steady(self) -> NumpyFunction:
+        """``_steady_function`` evaluated into numpy arrays (``models.evaluate``)."""
+        return NumpyFunction(self._steady_function)
+
     def _cf(self, omega_bar):
         return self.foil_damping(omega_bar) if not self.rigid_foil else 1.0
 
@@ -351,23 +358,24 @@ class TransientGFB:
         """Steady state on a fixed journal (x/c, y/c): Newton with analytic Jacobian and
         a backtracking line search, falling back to pseudo-transient continuation.
         Returns ``(s (n_state,), Fbar (2,), converged)``."""
-        fun, cf = self._steady_function, self._cf(omega_bar)
+        fun, cf = self._steady, self._cf(omega_bar)
         xy = np.asarray(journal_xy, float)[:2]
 
         def fj(v):
-            out = fun(v, xy, omega_bar, cf)
-            return np.asarray(out[0]).ravel(), out[1].full()
+            out = fun.values(v, xy, omega_bar, cf)
+            return fun.vector(0, out[0]), fun.dense(1, out[1])
 
         y = self.rest_state() if s0 is None else np.array(s0, float)
         y, ok = newton_ptc(fj, y, tol=tol, max_iter=max_iter)
-        force = np.asarray(fun(y, xy, omega_bar, cf)[2]).ravel()
+        force = fun.vector(2, fun.values(y, xy, omega_bar, cf)[2])
         return y, force, ok
 
     def static_stiffness(self, s0, journal_xy, omega_bar):
         """dFbar/d(x, y) (2, 2) at a steady state, eliminating the states (implicit
         function theorem): ``dF/dxy - dF/ds (drate/ds)^-1 drate/dxy``."""
-        out = self._steady_function(s0, journal_xy, omega_bar, self._cf(omega_bar))
-        A, Cs, B, D = out[1].full(), out[3].full(), out[4].full(), out[5].full()
+        fun = self._steady
+        out = fun.values(s0, np.asarray(journal_xy, float)[:2], omega_bar, self._cf(omega_bar))
+        A, Cs, B, D = (fun.dense(k, out[k]) for k in (1, 3, 4, 5))
         return D - Cs @ np.linalg.solve(A, B) if A.size else D
 
     def equilibrium_at_load(self, load_bar_xy, omega_bar, journal0=(0.0, -0.3), tol=1e-10,
