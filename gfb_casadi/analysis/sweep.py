@@ -252,7 +252,10 @@ def _completed(executor, func, job_args, labels, wait=None, after=None,
     soon as its parent has ended; each wait inside ``wait()``."""
     n = len(job_args)
     after = after if after is not None else [None] * n
-    children = {k: [c for c in range(n) if after[c] == k] for k in range(n)}
+    children = {k: [] for k in range(n)}
+    for c, a in enumerate(after):
+        if a is not None:
+            children[a].append(c)
 
     def args_of(k, outcomes):
         return job_args[k] if after[k] is None else chain(job_args[k], outcomes[after[k]])

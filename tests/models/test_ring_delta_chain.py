@@ -63,6 +63,12 @@ def test_the_next_delta_starts_from_the_first_orbit_before_it(tmp_path, monkeypa
     assert periodic_branch._chained_start(None, other, params, 10, 3) is None
     assert periodic_branch._chained_start(None, start, dict(params, delta=0.01), 10, 3) \
         is None                                           # not below the target delta
+    _, prob = periodic_branch.model_and_problem(calls[0.02]["model"], "forced",
+                                                calls[0.02]["name"])
+    assert periodic_branch._chained_start(prob, start, params, 10, 3).success
+    for bad in (start["state"][:, :-1], np.full_like(start["state"], np.nan)):
+        assert periodic_branch._chained_start(prob, dict(start, state=bad), params, 10,
+                                              3) is None  # another model, or not finite
 
 
 def test_chained_runs_agree_on_two_workers_and_after_a_resume(tmp_path, monkeypatch):

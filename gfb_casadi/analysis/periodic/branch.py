@@ -163,9 +163,10 @@ def _chained_start(prob, start, params, ntst, ncol):
     fits = (int(start["ntst"]) == ntst and int(start["ncol"]) == ncol
             and all(p.get(k) == params[k] for k in ("speed", "excitation_frequency"))
             and 0.0 < p.get("delta", -1.0) < params["delta"])
-    if not fits:
+    state, tau = np.asarray(start["state"], float), np.asarray(start["tau"], float)
+    if not fits or state.shape != (tau.size, prob.n) or not np.all(np.isfinite(state)):
         return None
-    guess = PeriodicGuess(np.asarray(start["state"], float), np.asarray(start["tau"], float),
+    guess = PeriodicGuess(state, tau,
                           float(start["period"]), dict(params, delta=p["delta"]),
                           mesh=None if start.get("mesh") is None
                           else np.asarray(start["mesh"], float))
@@ -295,7 +296,7 @@ def branch_job(args: dict) -> dict:
     (n_point, n_out) m, threshold (rad/s or nan: refined by ``refine_threshold``),
     threshold_located (the engine's special point), threshold_kind,
     excitation_frequency, delta, success, message, first_orbit (``first_orbit_data``
-    of the branch's first orbit, None without one)}.
+    of the branch's first orbit for the nonlinear model, else None)}.
     """
     form = args.get("form", "forced")
     model, prob = model_and_problem(args["model"], form, args.get("name", "linear_excited"))
@@ -307,9 +308,11 @@ def branch_job(args: dict) -> dict:
     orbit = first_orbit(prob, model, guess, params, period, ntst, ncol,
                         start=args.get("start"))
     nonlinear = args["model"].get("kind") == "nonlinear"
+    # the start of the job at the next delta (the nonlinear model's ring homotopy)
+    start = first_orbit_data(orbit) if orbit.success and nonlinear else None
     out = {"excitation_frequency": wex, "delta": delta, "outputs": list(args.get("outputs", [])),
            "time_scale": model.time_scale, "state_scale": model.state_scale(form == "oscillator"),
-           "first_orbit": first_orbit_data(orbit) if orbit.success else None}
+           "first_orbit": start}
     if not orbit.success:
         return dict(out, success=False, message=f"first orbit: {orbit.message}",
                     branch=None, threshold=float("nan"), threshold_kind="none")
