@@ -85,3 +85,25 @@ def test_chained_runs_agree_on_two_workers_and_after_a_resume(tmp_path, monkeypa
     for d in (0.01, 0.02):
         np.testing.assert_array_equal(first3[d], first[d])
     np.testing.assert_array_equal(th3, th)
+
+
+def test_a_damaged_start_in_a_record_is_not_used(tmp_path):
+    """A record's first orbit that cannot be read as one (a dataset missing, attributes
+    that are not what was written) gives no start instead of a traceback, so the job's
+    homotopy starts from delta 0; the one written reads back as written."""
+    start = {"state": np.arange(6.0).reshape(3, 2), "tau": np.array([0.0, 0.5, 1.0]),
+             "mesh": None, "period": 2.0, "ntst": 1, "ncol": 2,
+             "params": {"speed": 2000.0, "excitation_frequency": 700.0, "delta": 0.01}}
+    with h5py.File(tmp_path / "r.h5", "w") as f:
+        periodic._save_start(f.create_group("first_orbit"), start)
+        back = periodic._load_start(f)
+        np.testing.assert_array_equal(back["state"], start["state"])
+        assert back["params"] == start["params"] and back["mesh"] is None
+        del f["first_orbit/tau"]
+        assert periodic._load_start(f) is None
+        del f["first_orbit"]
+        periodic._save_start(f.create_group("first_orbit"), start)
+        f["first_orbit"].attrs["params"] = "[1, 2]"
+        assert periodic._load_start(f) is None
+        f["first_orbit"].attrs["params"] = "{not json"
+        assert periodic._load_start(f) is None

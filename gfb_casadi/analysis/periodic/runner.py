@@ -184,14 +184,23 @@ def _save_start(g, start):
 
 
 def _load_start(f) -> dict | None:
-    """The first orbit saved by ``_save_start`` in a record (None without one)."""
+    """The first orbit saved by ``_save_start`` in a record; None without one or when it
+    cannot be read as one (the job's homotopy then starts from delta 0: the record is
+    only a start, and ``branch._chained_start`` checks that it fits the model)."""
     if "first_orbit" not in f:
         return None
     g = f["first_orbit"]
-    return {"state": g["state"][()], "tau": g["tau"][()],
-            "mesh": g["mesh"][()] if "mesh" in g else None,
-            "period": float(g.attrs["period"]), "ntst": int(g.attrs["ntst"]),
-            "ncol": int(g.attrs["ncol"]), "params": json.loads(g.attrs["params"])}
+    try:
+        params = json.loads(g.attrs["params"])
+        if not isinstance(params, dict):
+            return None
+        return {"state": np.asarray(g["state"][()], float),
+                "tau": np.asarray(g["tau"][()], float),
+                "mesh": np.asarray(g["mesh"][()], float) if "mesh" in g else None,
+                "period": float(g.attrs["period"]), "ntst": int(g.attrs["ntst"]),
+                "ncol": int(g.attrs["ncol"]), "params": params}
+    except (KeyError, TypeError, ValueError, AttributeError):
+        return None
 
 
 def _load_record(f) -> _Record:
